@@ -62,21 +62,21 @@ class NumbaKernels:
         fused.add_scaled(target, mask, scale, values, offset)
 
     def density_and_divergence(self, near: PairsAt, u: np.ndarray, re_n: float,
-                               n0: float, with_divergence: bool
+                               n0: float, with_divergence: bool, rate: bool = False
                                ) -> tuple[np.ndarray, np.ndarray]:
         return fused.density_and_divergence(near.pairs.a, near.pairs.b, near.x, u,
                                             near.pressure_particle, re_n, n0,
-                                            with_divergence)
+                                            with_divergence, rate)
 
     def boundary_gravity_shift(self, near: PairsAt, fluid: np.ndarray,
                                boundary: np.ndarray, density_only: np.ndarray,
                                g: np.ndarray, dt: float, re_n: float,
                                n0: float, re_lap: float, n0_lap: float,
-                               lam: float) -> np.ndarray:
+                               lam: float, rate: bool = False) -> np.ndarray:
         return gravity_divergence_shift(near.pairs.a, near.pairs.b, near.x, fluid,
                                         boundary, density_only, near.pressure_particle,
                                         np.asarray(g, float), dt, re_n, n0, re_lap, n0_lap,
-                                        lam)
+                                        lam, rate)
 
     def assemble(self, near: PairsAt, unknown: np.ndarray, source: np.ndarray,
                  kappa: float | np.ndarray, re_lap: float, n0_lap: float,

@@ -84,22 +84,22 @@ class NumpyKernels:
         target[mask] += scale * (values[mask] + offset)
 
     def density_and_divergence(self, near: PairGeometry, u: np.ndarray, re_n: float,
-                               n0: float, with_divergence: bool
+                               n0: float, with_divergence: bool, rate: bool = False
                                ) -> tuple[np.ndarray, np.ndarray]:
         count = near.count
         n = number_density(near.pairs.a, near.pairs.b, near.dist, re_n, count)
-        div = divergence(near.a, near.b, near.rij_p, near.dist_p, u, re_n, n0, count) \
-            if with_divergence else np.zeros(count)
+        div = divergence(near.a, near.b, near.rij_p, near.dist_p, u, re_n, n0, count,
+                         rate) if with_divergence else np.zeros(count)
         return n, div
 
     def boundary_gravity_shift(self, near: PairGeometry, fluid: np.ndarray,
                                boundary: np.ndarray, density_only: np.ndarray,
                                g: np.ndarray, dt: float, re_n: float,
                                n0: float, re_lap: float, n0_lap: float,
-                               lam: float) -> np.ndarray:
+                               lam: float, rate: bool = False) -> np.ndarray:
         return wall_gravity.gravity_divergence_shift(
             near.pairs.a, near.pairs.b, near.x, fluid, boundary, density_only,
-            near.pressure_particle, g, dt, re_n, n0, re_lap, n0_lap, lam)
+            near.pressure_particle, g, dt, re_n, n0, re_lap, n0_lap, lam, rate)
 
     def assemble(self, near: PairGeometry, unknown: np.ndarray, source: np.ndarray,
                  kappa: float | np.ndarray, re_lap: float, n0_lap: float,

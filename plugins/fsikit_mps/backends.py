@@ -78,18 +78,21 @@ class KernelBackend(Protocol):
         and a (2,) offset (the explicit and the correction updates of eq. 3 and 6)."""
 
     def density_and_divergence(self, near: PairView, u: np.ndarray, re_n: float,
-                               n0: float, with_divergence: bool
+                               n0: float, with_divergence: bool, rate: bool = False
                                ) -> tuple[np.ndarray, np.ndarray]:
         """``(n, div)``: the number density (N,) over every pair (eq. 5) and, if asked,
-        the divergence of ``u`` [1/s] (N,) over the pressure pairs; zeros otherwise."""
+        the divergence of ``u`` [1/s] (N,) over the pressure pairs, in the MPS form or
+        with ``rate`` the density rate's (``n0`` the form's normalisation,
+        fsikit_mps.kernels_density_rate); zeros otherwise."""
 
     def boundary_gravity_shift(self, near: PairView, fluid: np.ndarray,
                                boundary: np.ndarray, density_only: np.ndarray,
                                g: np.ndarray, dt: float, re_n: float,
                                n0: float, re_lap: float, n0_lap: float,
-                               lam: float) -> np.ndarray:
+                               lam: float, rate: bool = False) -> np.ndarray:
         """(N,) [1/s] the divergence shift of the walls' hydrostatic Neumann condition
-        (fsikit_mps.wall_gravity), over every pair (dummies included)."""
+        (fsikit_mps.wall_gravity), over every pair (dummies included); ``rate`` and
+        ``n0`` those of the divergence it shifts."""
 
     def assemble(self, near: PairView, unknown: np.ndarray, source: np.ndarray,
                  kappa: float | np.ndarray, re_lap: float, n0_lap: float,

@@ -26,6 +26,7 @@ import numba
 import numpy as np
 import scipy.sparse as sp
 
+from fsikit_mps.kernels_density_rate import divergence_factor
 from fsikit_mps.kernels_weight import pair_weight, separation
 from fsikit_mps.operators import DIMENSIONS
 from fsikit_mps.ppe import PPESystem
@@ -76,9 +77,12 @@ def explicit_terms(a, b, x, u, pressure_particle, fluid, solid, re_n, re_lap, c_
 
 
 @jit
-def density_and_divergence(a, b, x, u, pressure_particle, re_n, n0, with_divergence):
+def density_and_divergence(a, b, x, u, pressure_particle, re_n, n0, with_divergence,
+                           rate=False):
     """At ``x`` [m]: number density (N,) over every pair (eq. 5) and, if asked, the
-    divergence of ``u`` [1/s] over pressure-particle pairs (N,), zeros otherwise."""
+    divergence of ``u`` [1/s] over pressure-particle pairs (N,), zeros otherwise: the
+    MPS form or, with ``rate``, the density rate (fsikit_mps.kernels_density_rate; ``n0``
+    the form's normalisation)."""
     n = x.shape[0]
     density = np.zeros(n)
     divergence = np.zeros(n)
@@ -86,13 +90,13 @@ def density_and_divergence(a, b, x, u, pressure_particle, re_n, n0, with_diverge
     for k in range(a.shape[0]):
         i, j = a[k], b[k]
         dx, dy, r = separation(x, i, j)
-        r2 = r * r
         if r < re_n:
             w = pair_weight(r, re_n)
             density[i] += w
             density[j] += w
             if with_divergence and pressure_particle[i] and pressure_particle[j]:
-                flux = ((u[j, 0] - u[i, 0]) * dx + (u[j, 1] - u[i, 1]) * dy) * g0 * w / r2
+                flux = ((u[j, 0] - u[i, 0]) * dx + (u[j, 1] - u[i, 1]) * dy) * g0 \
+                    * divergence_factor(r, re_n, rate)
                 divergence[i] += flux
                 divergence[j] += flux
     return density, divergence

@@ -15,6 +15,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from fsikit_mps.kernels_density_rate import divergence_factor
 from fsikit_mps.kernels_weight import pair_weight, separation
 from fsikit_mps.operators import DIMENSIONS
 
@@ -23,7 +24,7 @@ jit = numba.njit(cache=True, error_model="numpy")
 
 @jit
 def gravity_divergence_shift(a, b, x, fluid, boundary, density_only, pressure_particle,
-                             g, dt, re_n, n0, re_lap, n0_lap, lam):
+                             g, dt, re_n, n0, re_lap, n0_lap, lam, rate=False):
     """(N,) [1/s]: the divergence shift of the reference (same arguments)."""
     shift = np.zeros(x.shape[0])
     c_lap = 2.0 * DIMENSIONS / (lam * n0_lap)
@@ -47,7 +48,7 @@ def gravity_divergence_shift(a, b, x, fluid, boundary, density_only, pressure_pa
         if r < re_n and ((fluid[i] and boundary[j]) or (boundary[i] and fluid[j])):
             chi = 1.0 if fluid[j] else -1.0              # chi_j - chi_i
             flux = c_div * dt * chi * (g[0] * dx + g[1] * dy) \
-                * pair_weight(r, re_n) / (r * r)
+                * divergence_factor(r, re_n, rate)
             shift[i] -= flux
             shift[j] -= flux
     return shift

@@ -21,7 +21,7 @@ from typing import Literal
 
 import numpy as np
 
-from fsikit_mps.kernels import weight
+from fsikit_mps.kernels import lattice_offsets, weight
 from fsikit_mps.params import MPSParams
 
 DIMENSIONS = 2
@@ -187,11 +187,35 @@ def laplacian(a: np.ndarray, b: np.ndarray, dist: np.ndarray, phi: np.ndarray, r
     return scatter(a, b, to_a, to_b, count)
 
 
+def divergence_factors(dist: np.ndarray, re: float, rate: bool = False) -> np.ndarray:
+    r"""(M,) [1/m^2] pair factors :math:`f(r)/r^2` of the divergence, 0 beyond ``re``:
+    :math:`f = w` (MPS) or, with ``rate``, :math:`f = -r w'(r) = r_e/r` (the number
+    density's rate; :mod:`fsikit_mps.kernels_density_rate`)."""
+    with np.errstate(divide="ignore", invalid="ignore"):   # r = 0: inf, as weight()
+        f = re / dist if rate else weight(dist, re)
+        return np.where(dist < re, f / dist**2, 0.0)
+
+
+def divergence_normalisation(re: float, l0: float, rate: bool = False) -> float:
+    r""":math:`N_f = \sum_j f(|r_{ij}|)` [1] on the full square lattice of spacing ``l0``
+    [m]: :math:`n^0` for the MPS form, :math:`\sum_j r_e/r` for the density rate (18.54
+    at :math:`r_e = 2.1 l_0`), so that :math:`\frac{d}{N_f}\sum_j f\,
+    r_{ij}\otimes r_{ij}/r_{ij}^2 = I` there and the divergence of a linear field is
+    exact."""
+    offsets = lattice_offsets(re, l0)
+    dist = np.hypot(offsets[:, 0], offsets[:, 1])
+    return float((divergence_factors(dist, re, rate) * dist**2).sum())
+
+
 def divergence(a: np.ndarray, b: np.ndarray, rij: np.ndarray, dist: np.ndarray,
-               u: np.ndarray, re: float, n0: float, count: int) -> np.ndarray:
-    r"""MPS divergence :math:`\frac{d}{n^0}\sum_j \frac{(u_j - u_i)\cdot(r_j - r_i)}
-    {|r_{ij}|^2} w` [1/s] of a (count, 2) velocity field (Tanaka and Masunaga 2010)."""
-    g = (DIMENSIONS / n0) * weight(dist, re) / dist**2
+               u: np.ndarray, re: float, n0: float, count: int,
+               rate: bool = False) -> np.ndarray:
+    r"""Divergence :math:`\frac{d}{N_f}\sum_j f(r_{ij}) \frac{(u_j - u_i)\cdot
+    (r_j - r_i)}{|r_{ij}|^2}` [1/s] of a (count, 2) velocity field: the MPS form
+    :math:`f = w` (Tanaka and Masunaga 2010) or, with ``rate``, the number density's
+    rate :math:`f = -r w'` (:mod:`fsikit_mps.kernels_density_rate`); ``n0`` is the
+    form's :math:`N_f` (:func:`divergence_normalisation`)."""
+    g = (DIMENSIONS / n0) * divergence_factors(dist, re, rate)
     flux = np.einsum("ij,ij->i", u[b] - u[a], rij) * g
     return scatter(a, b, flux, flux, count)
 

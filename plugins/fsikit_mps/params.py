@@ -125,6 +125,15 @@ class MPSParams:
         doc="factor gamma on the standard source: 0.2 as in Koshizuka's MPS sample code "
             "(1 = the full correction of Koshizuka and Oka 1996, which diverges in the "
             "hydrostatic column at H/l0 = 20 and 40; docs/mps.md)")
+    source_divergence: Literal["mps", "density-rate"] = param(
+        "mps",
+        doc="velocity divergence of the mixed source: 'mps' d/n0 sum_j w (u_ij.r_ij)/r^2 "
+            "(Tanaka and Masunaga 2010) or 'density-rate' the same sum with w replaced by "
+            "-r w'(r) = re/r (normalised on the lattice), which is -dn_i/dt over n0's "
+            "pairs: a velocity it zeroes leaves the number density unchanged, where "
+            "the MPS form leaves a drift the density term must undo with a pressure "
+            "of order rho eps / dt (fsikit_mps.kernels_density_rate; docs/mps.md, "
+            "'The cylinder in a channel')")
     mixed_density_weight: float = param(
         0.01, check=unit_interval,
         doc="gamma of the mixed source's density term (Tanaka and Masunaga 2010: 0.01-0.05)")

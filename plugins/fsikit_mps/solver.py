@@ -39,7 +39,7 @@ from fsikit_mps.collision import collide_passes
 from fsikit_mps.confined import confined_rows
 from fsikit_mps.escape import SprayClock, spray_time
 from fsikit_mps.kernels import lattice_constants
-from fsikit_mps.operators import DIMENSIONS, FORMS
+from fsikit_mps.operators import DIMENSIONS, FORMS, divergence_normalisation
 from fsikit_mps.params import MPSParams
 from fsikit_mps.ppe_amg import ReusedAMG
 from fsikit_mps.pressure_floor import felt_pressure
@@ -84,6 +84,9 @@ class MPSSolver:
         self.interpolation_radius = self.re_n      # [m] the probes' default radius
         self.n0, _ = lattice_constants(self.re_n, self.l0)
         self.n0_lap, self.lam = lattice_constants(self.re_lap, self.l0)
+        # the mixed source's divergence form and its lattice normalisation (n0 for MPS)
+        self.rate_divergence = params.source_divergence == "density-rate"
+        self.n_div = divergence_normalisation(self.re_n, self.l0, self.rate_divergence)
         self.courant = scene.time.courant if scene.time.courant is not None \
             else params.courant
         if FORMS[params.gradient][0] and params.gradient_reference == "self":
@@ -417,7 +420,7 @@ class MPSSolver:
                                   np.isin(kind, DENSITY_ONLY), self.re_n)
         return div - tangential_divergence(pairs.a, pairs.b, x, u,
                                            kind == ParticleKind.FLUID, normal, self.re_n,
-                                           self.n0)
+                                           self.n_div, self.rate_divergence)
 
     def boundary_gravity(self, near: PairView, div: np.ndarray, g: np.ndarray,
                          dt: float) -> np.ndarray:
@@ -432,8 +435,8 @@ class MPSSolver:
         kind = self.store.kind
         return div + self.kernels.boundary_gravity_shift(
             near, kind == ParticleKind.FLUID, np.isin(kind, BOUNDARY),
-            np.isin(kind, DENSITY_ONLY), g, dt, self.re_n, self.n0, self.re_lap,
-            self.n0_lap, self.lam)
+            np.isin(kind, DENSITY_ONLY), g, dt, self.re_n, self.n_div, self.re_lap,
+            self.n0_lap, self.lam, self.rate_divergence)
 
     def pressure_rows(self, pressure_particle: np.ndarray, n_star: np.ndarray,
                       n_now: np.ndarray, divergence: np.ndarray, dt: float
@@ -578,8 +581,9 @@ class MPSSolver:
             near = k.pairs_at(self._pair_list(x_star), x_star, pressure_particle)
 
         with self._phase("ppe_assembly"):
-            n_star, div = k.density_and_divergence(near, u_star, self.re_n, self.n0,
-                                                   p.source == "mixed")
+            n_star, div = k.density_and_divergence(near, u_star, self.re_n, self.n_div,
+                                                   p.source == "mixed",
+                                                   self.rate_divergence)
             div = self.slip_free_divergence(near.pairs, x_star, u_star, div)
             div = self.boundary_gravity(near, div, g, dt)
             self.sync_images(n_star)

@@ -29,7 +29,7 @@ velocity. :func:`tangential_divergence` returns the part to remove.
 Typical use::
 
     normal = boundary_normals(a, b, x, boundary, backing, re)
-    div -= tangential_divergence(a, b, x, u, fluid, normal, re, n0)
+    div -= tangential_divergence(a, b, x, u, fluid, normal, re, n0, rate)
 """
 
 from __future__ import annotations
@@ -37,6 +37,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from fsikit_mps.kernels_density_rate import divergence_factor
 from fsikit_mps.kernels_weight import pair_weight, separation
 from fsikit_mps.operators import DIMENSIONS
 
@@ -70,11 +71,13 @@ def boundary_normals(a, b, x, boundary, backing, re):
 
 
 @jit
-def tangential_divergence(a, b, x, u, fluid, normal, re, n0):
-    r"""(N,) [1/s]: for each ``fluid`` particle i, the part of its MPS divergence that
+def tangential_divergence(a, b, x, u, fluid, normal, re, n0, rate=False):
+    r"""(N,) [1/s]: for each ``fluid`` particle i, the part of its divergence that
     comes from the tangential relative velocity of its boundary neighbours j (those
     with a nonzero ``normal``): :math:`\frac{d}{n^0}\sum_j (\Delta u - (\Delta u\cdot
-    n_j) n_j)\cdot r_{ij} w / r^2`, :math:`\Delta u = u_j - u_i`."""
+    n_j) n_j)\cdot r_{ij} f / r^2`, :math:`\Delta u = u_j - u_i`, with the pair factor
+    f of the MPS form (w) or, with ``rate``, of the density rate
+    (fsikit_mps.kernels_density_rate; ``n0`` the form's normalisation)."""
     n = x.shape[0]
     out = np.zeros(n)
     g0 = DIMENSIONS / n0
@@ -88,11 +91,11 @@ def tangential_divergence(a, b, x, u, fluid, normal, re, n0):
             dx, dy, r = separation(x, i, j)
             if r >= re or r <= 0.0:
                 continue
-            w = pair_weight(r, re)
+            factor = divergence_factor(r, re, rate)
             du0 = u[j, 0] - u[i, 0]
             du1 = u[j, 1] - u[i, 1]
             along = du0 * normal[j, 0] + du1 * normal[j, 1]
             t0 = du0 - along * normal[j, 0]
             t1 = du1 - along * normal[j, 1]
-            out[i] += (t0 * dx + t1 * dy) * g0 * w / (r * r)
+            out[i] += (t0 * dx + t1 * dy) * g0 * factor
     return out

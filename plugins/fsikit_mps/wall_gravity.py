@@ -49,14 +49,15 @@ from __future__ import annotations
 import numpy as np
 
 from fsikit_mps.kernels import weight
-from fsikit_mps.operators import DIMENSIONS
+from fsikit_mps.operators import DIMENSIONS, divergence_factors
 
 
 def gravity_divergence_shift(a: np.ndarray, b: np.ndarray, x: np.ndarray,
                              fluid: np.ndarray, boundary: np.ndarray,
                              density_only: np.ndarray, pressure_particle: np.ndarray,
                              g: np.ndarray, dt: float, re_n: float, n0: float,
-                             re_lap: float, n0_lap: float, lam: float) -> np.ndarray:
+                             re_lap: float, n0_lap: float, lam: float,
+                             rate: bool = False) -> np.ndarray:
     r"""(N,) [1/s]: what to add to the divergence of ``u*`` so that the mixed source
     ``-(rho/dt) div`` gains :math:`\Delta f_i` above (``"neumann"``):
 
@@ -68,7 +69,10 @@ def gravity_divergence_shift(a: np.ndarray, b: np.ndarray, x: np.ndarray,
     particle i (Laplacian weights), the second over the pairs of a fluid and a
     ``boundary`` particle within ``re_n`` (the divergence's weights), :math:`\chi` =
     ``fluid``. Pairs ``a, b`` (unordered) at the positions ``x`` (N, 2) [m]; ``g`` (2,)
-    [m/s^2]; masks (N,) bool; radii [m]; ``n0``, ``n0_lap`` [1], ``lam`` [m^2]."""
+    [m/s^2]; masks (N,) bool; radii [m]; ``n0``, ``n0_lap`` [1], ``lam`` [m^2]. With
+    ``rate`` the second sum takes the density rate's pair factor in place of
+    :math:`w/r^2` and ``n0`` is its normalisation (the divergence it corrects is that
+    form's: fsikit_mps.kernels_density_rate)."""
     count = len(x)
     shift = np.zeros(count)
     special = boundary | density_only
@@ -88,6 +92,6 @@ def gravity_divergence_shift(a: np.ndarray, b: np.ndarray, x: np.ndarray,
     chi = fluid.astype(float)
     a, b, dist = a[pair], b[pair], dist[pair]
     flux = (DIMENSIONS / n0) * (chi[b] - chi[a]) * dt * g_r[pair] \
-        * weight(dist, re_n) / dist ** 2
+        * divergence_factors(dist, re_n, rate)
     shift -= np.bincount(a, flux, minlength=count) + np.bincount(b, flux, minlength=count)
     return shift

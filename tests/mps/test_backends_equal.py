@@ -48,6 +48,7 @@ FREE_SURFACE_OPTIONS = [
     {"surface_pressure": "particle", "gradient": "cmps", "surface_gradient": "mirror"},
     {"collision_passes": 1},
     {"retire_escaped": False},
+    {"source_divergence": "density-rate"},
     {"source": "standard", "compressibility": 1.0e-6, "shifting": 0.05,
      "gradient": "corrected-cmps"},
 ]
@@ -71,7 +72,7 @@ def scene_solver(name: str, kernels: str) -> MPSSolver:
     return MPSSolver(scene, parse_params(MPSSolver.Params, scene.fluid.params))
 
 
-def body_in_channel_solver(kernels: str) -> MPSSolver:
+def body_in_channel_solver(kernels: str, **options) -> MPSSolver:
     """A confined channel 0.3 m x 0.12 m, inflow at 0.1 m/s, outflow, and a wall_circle
     body of radius 25 mm in it (cylinder-2d1's geometry, small)."""
     flow = [0.1, 0.0]
@@ -79,7 +80,8 @@ def body_in_channel_solver(kernels: str) -> MPSSolver:
              "fluid": {"plugin": "mps", "spacing": L0, "density": 1000.0,
                        "kinematic_viscosity": 1.0e-3, "gravity": [0.0, 0.0],
                        "params": {"kernels": kernels, "linear_solver": "direct",
-                                  "free_surface": "none", "background_pressure": 1.0e5}},
+                                  "free_surface": "none", "background_pressure": 1.0e5,
+                                  **options}},
              "geometry": [
                  {"type": "inflow", "lower": [-0.04, 0.0], "upper": [0.0, 0.12],
                   "velocity": flow},
@@ -177,10 +179,13 @@ def test_periodic_channel_with_no_slip_walls_steps_equal():
                       steps=10, dt=5e-4, pressure_scale=1000.0 * 2.0e-4 * 1.0e-3)
 
 
-def test_wall_circle_body_in_a_channel_steps_equal():
+@pytest.mark.parametrize("divergence", ["mps", "density-rate"])
+def test_wall_circle_body_in_a_channel_steps_equal(divergence):
     """The force of the flow on a wall_circle body (viscous reactions on its wall and
-    dummy particles, pressure on its wall ring) is the same too."""
-    assert_same_steps(body_in_channel_solver, steps=15)
+    dummy particles, pressure on its wall ring) is the same too, with either form of
+    the source's divergence (with the walls' slip removed)."""
+    assert_same_steps(lambda kernels: body_in_channel_solver(
+        kernels, source_divergence=divergence), steps=15)
 
 
 @pytest.mark.parametrize("backing", [False, True], ids=["surface", "with-backing"])

@@ -16,8 +16,7 @@ from fsikit.particles.geometry import Outflow, WallLine
 from fsikit.scene import scene_from_table
 from fsikit.state import ParticleKind
 from fsikit_mps.confined import confined_rows
-from fsikit_mps.kernels import lattice_constants
-from fsikit_mps.operators import divergence
+from fsikit_mps.operators import divergence, divergence_normalisation
 from fsikit_mps.pressure_floor import felt_pressure
 from fsikit_mps.solver import MPSSolver
 from fsikit_mps.validation_confined import poiseuille_series
@@ -70,21 +69,23 @@ def _fluid_over_wall(phase: float) -> tuple[np.ndarray, np.ndarray]:
 
 
 @settings(max_examples=20, deadline=None)
-@given(st.floats(0.0, 1.0))
-def test_sliding_along_a_wall_is_no_divergence(phase):
+@given(st.floats(0.0, 1.0), st.booleans())
+def test_sliding_along_a_wall_is_no_divergence(phase, rate):
+    """Either divergence form (``rate``: the density rate) less the walls' tangential
+    slip is zero for fluid rows sliding along a wall."""
     x, kind = _fluid_over_wall(phase)
     u = np.where((kind == ParticleKind.FLUID)[:, None], [0.1, 0.0], 0.0)
     re = 2.1 * L0
-    n0, _ = lattice_constants(re, L0)
+    n0 = divergence_normalisation(re, L0, rate)
     pairs = PairList.build(x, re)
     rij, dist = pairs.geometry(x)
     pressure = kind != ParticleKind.DUMMY
     pp = pressure[pairs.a] & pressure[pairs.b]
-    div = divergence(pairs.a[pp], pairs.b[pp], rij[pp], dist[pp], u, re, n0, len(x))
+    div = divergence(pairs.a[pp], pairs.b[pp], rij[pp], dist[pp], u, re, n0, len(x), rate)
     normal = boundary_normals(pairs.a, pairs.b, x, kind == ParticleKind.WALL,
                               kind == ParticleKind.DUMMY, re)
     fixed = div - tangential_divergence(pairs.a, pairs.b, x, u, kind == ParticleKind.FLUID,
-                                        normal, re, n0)
+                                        normal, re, n0, rate)
     middle = (kind == ParticleKind.FLUID) & (x[:, 0] > 0.05) & (x[:, 0] < 0.25)
     assert np.abs(fixed[middle]).max() < 1e-10
     if 0.05 < phase < 0.45:           # off the symmetric phases the plain sum sees a source

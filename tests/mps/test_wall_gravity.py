@@ -11,7 +11,7 @@ from scipy.spatial import cKDTree
 
 from fsikit_mps import ppe
 from fsikit_mps.kernels import lattice_constants
-from fsikit_mps.operators import divergence
+from fsikit_mps.operators import divergence, divergence_normalisation
 from fsikit_mps import kernels_wall_gravity
 from fsikit_mps.wall_gravity import gravity_divergence_shift
 
@@ -31,25 +31,27 @@ def half_plane(angle: float) -> tuple[np.ndarray, np.ndarray]:
     return local @ np.array([[c, s], [-s, c]]), kind
 
 
-def residual(angle: float, g: np.ndarray, neumann: bool) -> tuple[np.ndarray, np.ndarray]:
+def residual(angle: float, g: np.ndarray, neumann: bool,
+             rate: bool = False) -> tuple[np.ndarray, np.ndarray]:
     """(R [Pa/m^2], local y [m]) of the rows far from the lattice's cut edges: the
     PPE's ``-<lap P>_i - f_i`` for P = rho g . r and the rest state's mixed source
     ``f = -(rho/dt) div u*`` (u* = g dt on the fluid, 0 on the wall), with the Neumann
-    shift of the divergence or without it."""
+    shift of the divergence or without it; ``rate``: the density-rate divergence
+    (fsikit_mps.kernels_density_rate) with its share of the shift."""
     x, kind = half_plane(angle)
     fluid, wall, dummy = kind == 0, kind == 1, kind == 2
     pressure = ~dummy
     a, b = np.array(sorted(cKDTree(x).query_pairs(RE_LAP * (1 + 1e-9)))).T
     rij = x[b] - x[a]
     dist = np.hypot(rij[:, 0], rij[:, 1])
-    n0, _ = lattice_constants(RE_N, L0)
+    n0 = divergence_normalisation(RE_N, L0, rate)
     n0_lap, lam = lattice_constants(RE_LAP, L0)
     u_star = np.where(fluid[:, None], g * DT, 0.0)
     pp = pressure[a] & pressure[b]
-    div = divergence(a[pp], b[pp], rij[pp], dist[pp], u_star, RE_N, n0, len(x))
+    div = divergence(a[pp], b[pp], rij[pp], dist[pp], u_star, RE_N, n0, len(x), rate)
     if neumann:
         div += gravity_divergence_shift(a, b, x, fluid, wall, dummy, pressure, g, DT,
-                                        RE_N, n0, RE_LAP, n0_lap, lam)
+                                        RE_N, n0, RE_LAP, n0_lap, lam, rate)
     source = -(RHO / DT) * div
     system = ppe.assemble(a, b, dist, pressure, pressure, source, 0.0, RE_LAP, n0_lap, lam)
     p = RHO * x @ g
@@ -61,12 +63,14 @@ def residual(angle: float, g: np.ndarray, neumann: bool) -> tuple[np.ndarray, np
 
 
 @settings(max_examples=25, deadline=None)
-@given(angle=st.floats(0.0, 2.0 * np.pi), direction=st.floats(0.0, 2.0 * np.pi))
-def test_fluid_at_rest_next_to_a_wall_solves_the_ppe(angle, direction):
+@given(angle=st.floats(0.0, 2.0 * np.pi), direction=st.floats(0.0, 2.0 * np.pi),
+       rate=st.booleans())
+def test_fluid_at_rest_next_to_a_wall_solves_the_ppe(angle, direction, rate):
     """With the Neumann condition the hydrostatic field of any gravity is the PPE's
-    solution at rest on every row, the wall row and the rows next to it included."""
+    solution at rest on every row, the wall row and the rows next to it included, with
+    either form of the divergence."""
     g = 9.81 * np.array([np.cos(direction), np.sin(direction)])
-    r, _ = residual(angle, g, neumann=True)
+    r, _ = residual(angle, g, neumann=True, rate=rate)
     assert np.abs(r).max() < 1e-9 * RHO * 9.81 / L0
 
 
@@ -97,7 +101,9 @@ def test_numba_twin_equals_the_reference(seed):
     g = rng.normal(size=2) * 9.81
     n0, _ = lattice_constants(RE_N, L0)
     n0_lap, lam = lattice_constants(RE_LAP, L0)
-    args = (a, b, x, fluid, wall, dummy, ~dummy, g, DT, RE_N, n0, RE_LAP, n0_lap, lam)
+    rate = bool(rng.integers(2))                        # either divergence form
+    args = (a, b, x, fluid, wall, dummy, ~dummy, g, DT, RE_N, n0, RE_LAP, n0_lap, lam,
+            rate)
     reference = gravity_divergence_shift(*args)
     fused = kernels_wall_gravity.gravity_divergence_shift(*args)
     assert np.allclose(fused, reference, rtol=1e-10, atol=1e-12 * np.abs(reference).max())
