@@ -152,7 +152,8 @@ def open_run(path: str | Path) -> "xr.Dataset":
 def validate(cases: Sequence[str] | None = None, *, quick: bool = True,
              out: str | Path | None = None, case_dirs: Sequence[str | Path] | None = None,
              docs: str | Path | None = None,
-             progress: Callable[[str], None] | None = None) -> "xr.Dataset":
+             progress: Callable[[str], None] | None = None,
+             jobs: int = 1) -> "xr.Dataset":
     """Run validation cases and return the summary (``summary.nc``) as a Dataset.
 
     Parameters
@@ -171,6 +172,9 @@ def validate(cases: Sequence[str] | None = None, *, quick: bool = True,
         Also write the report as a documentation page (such as ``docs/validation.md``).
     progress:
         Called with one line of text per case as it starts and ends (``print`` works).
+    jobs:
+        Cases run at a time, each in its own process (1: one after the other, in this
+        process). The results do not depend on it.
 
     Returns
     -------
@@ -197,7 +201,7 @@ def validate(cases: Sequence[str] | None = None, *, quick: bool = True,
     try:
         suite = run_suite(selected, out=Path(out) if out is not None else folder,
                           quick=quick, pm=pm, registry=registry,
-                          progress=progress or (lambda line: None))
+                          progress=progress or (lambda line: None), jobs=jobs)
         write_report(suite)
         if docs is not None:
             write_docs(suite, Path(docs))

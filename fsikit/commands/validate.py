@@ -17,7 +17,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                     "plugins ship), write one netCDF per case, OUT/summary.nc and "
                     "OUT/report.md. Exit code 1 when any case misses its tolerance.",
                     ["fsikit validate --quick",
-                     "fsikit validate --case squeeze-7x7 --out results/squeeze"])
+                     "fsikit validate --case squeeze-7x7 --out results/squeeze",
+                     "fsikit validate --jobs 2 --out results/validation-full"])
     p.add_argument("--case", dest="cases", action="extend", nargs="+", default=[],
                    metavar="NAME", help="run only these cases (repeatable)")
     p.add_argument("--quick", action="store_true",
@@ -31,7 +32,22 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--docs", type=Path, metavar="FILE.md", help="also write the report "
                    "as a documentation page, copying its figures to figures/validation/ "
                    "next to it (e.g. docs/validation.md)")
+    p.add_argument("--jobs", type=_job_count, default=1, metavar="N",
+                   help="run N cases at a time, each in its own process (default 1; "
+                        "the results do not depend on it; a case's own worker pools, "
+                        "such as a stability map's, come on top)")
     p.set_defaults(handler=run)
+
+
+def _job_count(text: str) -> int:
+    """``--jobs``: a whole number >= 1 (argparse reports anything else as bad input)."""
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 1, got {text!r}")
+    return value
 
 
 def run(args: argparse.Namespace) -> int:
@@ -47,7 +63,8 @@ def run(args: argparse.Namespace) -> int:
         return EXIT_OK
     out = Path(args.out)
     summary = api.validate(args.cases, quick=args.quick, out=out, case_dirs=args.case_dirs,
-                           docs=args.docs, progress=lambda line: print(line, flush=True))
+                           docs=args.docs, jobs=args.jobs,
+                           progress=lambda line: print(line, flush=True))
     if summary.sizes["case"] == 0:
         print("fsikit validate: no validation cases found (see validation/README.md)")
     if args.docs:

@@ -98,7 +98,9 @@ def build_blocks(suite: SuiteOutcome) -> list[Block]:
         Block("h1", "fsikit validation report"),
         Block("p", f"**{passed} of {len(suite.cases)} cases passed** in "
                    f"{sum(c.wall_seconds for c in suite.cases):.0f} s. Mode: {mode}. "
-                   f"fsikit {__version__}; installed: {versions}. Written "
+                   f"fsikit {__version__}"
+                   + (f" (commit {suite.revision})" if suite.revision else "")
+                   + f"; installed: {versions}. Written "
                    f"{datetime.now(timezone.utc):%Y-%m-%d %H:%M} UTC. Machine-readable: "
                    f"`summary.nc`, and one `CASE.nc` per case."),
         Block("table", rows=(("case", "governing check", "value", "tolerance", "result",

@@ -19,9 +19,12 @@ Typical use::
 from __future__ import annotations
 
 import math
+import multiprocessing
+import subprocess
 import time as wallclock
 import traceback
 from collections.abc import Callable, Iterable, Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from datetime import datetime, timezone
 from pathlib import Path
@@ -95,6 +98,7 @@ class SuiteOutcome:
     out: Path
     quick: bool
     plugin_versions: dict[str, str] = field(default_factory=dict)
+    revision: str = ""          # the source's git commit when the suite started, if any
 
     @property
     def passed(self) -> bool:
@@ -110,27 +114,104 @@ Progress = Callable[[str], None]
 
 def run_suite(cases: Sequence[CaseSpec], *, out: Path, quick: bool,
               pm: pluggy.PluginManager, registry: Registry,
-              progress: Progress = lambda line: None) -> SuiteOutcome:
-    """Run ``cases`` in order, writing one netCDF per case and ``summary.nc`` into ``out``.
+              progress: Progress = lambda line: None, jobs: int = 1) -> SuiteOutcome:
+    """Run ``cases``, writing one netCDF per case and ``summary.nc`` into ``out``.
 
-    Unknown procedure names fail (InputError) before anything runs.
+    ``jobs`` > 1 runs that many cases at a time, each in its own (spawned) process; the
+    suite lists the cases in the given order either way, and a case's results do not
+    depend on ``jobs`` (a case's own worker pools, such as a stability map's, come on
+    top). Unknown procedure names fail (InputError) before anything runs.
     """
     procedures = {case.name: registry.get("validation", case.procedure, key="case.procedure",
                                           file=str(case.path)) for case in cases}
     out.mkdir(parents=True, exist_ok=True)
-    suite = SuiteOutcome(cases=[], out=out, quick=quick, plugin_versions=plugin_versions(pm))
-    for k, case in enumerate(cases, start=1):
-        progress(f"[{k}/{len(cases)}] {case.name}: running")
-        spec = procedures[case.name]
-        outcome = run_case(case, spec.load(), out=out, quick=quick, pm=pm, registry=registry,
-                           progress=progress)
-        outcome.plugins = "; ".join(p for p in (outcome.plugins, f"validation={spec.name} "
-                                                f"({spec.provider} {spec.version})".strip()) if p)
-        write_case_netcdf(outcome, suite)
-        suite.cases.append(outcome)
-        progress(f"[{k}/{len(cases)}] {case.name}: {describe_outcome(outcome)}")
+    suite = SuiteOutcome(cases=[], out=out, quick=quick, plugin_versions=plugin_versions(pm),
+                         revision=source_revision())
+    total = len(cases)
+    if jobs <= 1 or total <= 1:
+        outcomes = []
+        for k, case in enumerate(cases, start=1):
+            progress(f"[{k}/{total}] {case.name}: running")
+            outcome = _run_named(case, procedures[case.name], out=out, quick=quick, pm=pm,
+                                 registry=registry, progress=progress)
+            write_case_netcdf(outcome, suite)
+            outcomes.append(outcome)
+            progress(f"[{k}/{total}] {case.name}: {describe_outcome(outcome)}")
+    else:
+        outcomes = _run_in_processes(cases, out=out, quick=quick, jobs=jobs, suite=suite,
+                                     progress=progress)
+    suite.cases.extend(outcomes)
     write_summary(suite)
     return suite
+
+
+def source_revision() -> str:
+    """The git commit of the fsikit source being run (short hash, "+ local changes" when
+    the tree differs from it), or "" outside a git checkout: which code a report is of."""
+    folder = Path(__file__).resolve().parent
+    try:
+        head = subprocess.run(["git", "-C", str(folder), "rev-parse", "--short", "HEAD"],
+                              capture_output=True, text=True, timeout=10)
+        if head.returncode != 0:
+            return ""
+        dirty = subprocess.run(["git", "-C", str(folder), "status", "--porcelain",
+                                "--untracked-files=no"],
+                               capture_output=True, text=True, timeout=10)
+    except (OSError, subprocess.SubprocessError):
+        return ""
+    changed = " + local changes" if dirty.returncode == 0 and dirty.stdout.strip() else ""
+    return head.stdout.strip() + changed
+
+
+def _run_named(case: CaseSpec, spec, *, out: Path, quick: bool, pm: pluggy.PluginManager,
+               registry: Registry, progress: Progress) -> CaseOutcome:
+    """:func:`run_case` with the procedure ``spec`` (a registry entry), which the outcome
+    names with its provider and version."""
+    outcome = run_case(case, spec.load(), out=out, quick=quick, pm=pm, registry=registry,
+                       progress=progress)
+    outcome.plugins = "; ".join(p for p in (outcome.plugins, f"validation={spec.name} "
+                                            f"({spec.provider} {spec.version})".strip()) if p)
+    return outcome
+
+
+def _run_in_processes(cases: Sequence[CaseSpec], *, out: Path, quick: bool, jobs: int,
+                      suite: SuiteOutcome, progress: Progress) -> list[CaseOutcome]:
+    """Every case in a pool of ``jobs`` spawned processes (no forked copies of numba's
+    threads or of locks); the outcomes in the order of ``cases``."""
+    total = len(cases)
+    outcomes: list[CaseOutcome | None] = [None] * total
+    context = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(max_workers=jobs, mp_context=context) as pool:
+        futures = {pool.submit(_case_in_worker, case, out, quick): k
+                   for k, case in enumerate(cases)}
+        progress(f"running {total} cases, {jobs} at a time")
+        for done, future in enumerate(as_completed(futures), start=1):
+            k = futures[future]
+            try:
+                outcome = future.result()
+            except Exception:  # the worker process itself died: the case fails
+                case = cases[k]
+                outcome = CaseOutcome(
+                    case=case, result=None, error=traceback.format_exc(limit=3).strip(),
+                    checks=[CheckOutcome(m, math.nan) for m in case.metrics
+                            if m.quick or not quick],
+                    wall_seconds=0.0, netcdf=out / f"{case.name}.nc", workdir=out / case.name)
+            write_case_netcdf(outcome, suite)
+            outcomes[k] = outcome
+            progress(f"[{done}/{total}] {outcome.case.name}: {describe_outcome(outcome)}")
+    return [outcome for outcome in outcomes if outcome is not None]
+
+
+def _case_in_worker(case: CaseSpec, out: Path, quick: bool) -> CaseOutcome:
+    """One case in a worker process: its own plugin manager, progress to stdout."""
+    from fsikit.plugins import make_plugin_manager
+
+    pm, registry = make_plugin_manager()
+    spec = registry.get("validation", case.procedure, key="case.procedure",
+                        file=str(case.path))
+    print(f"{case.name}: running", flush=True)
+    return _run_named(case, spec, out=out, quick=quick, pm=pm, registry=registry,
+                      progress=lambda line: print(f"{case.name}: {line}", flush=True))
 
 
 def run_case(case: CaseSpec, procedure: Callable[..., CaseResult], *, out: Path,

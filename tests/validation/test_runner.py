@@ -19,7 +19,7 @@ from fsikit.plugins import make_plugin_manager
 from fsikit.validation.case import CaseResult, load_case
 from fsikit.validation.discovery import discover_cases, select_cases
 from fsikit.validation.report import DOCS_MARKER, write_docs, write_report
-from fsikit.validation.runner import run_suite
+from fsikit.validation.runner import run_suite, source_revision
 
 ALL = ["--cases-dir", str(CASES / "pass"), "--cases-dir", str(CASES / "fail")]
 
@@ -278,3 +278,34 @@ def test_the_docs_page_names_animations_and_copies_only_pngs(tmp_path):
     assert ".gif)" not in page
     assert sorted(p.name for p in (tmp_path / "docs/figures/validation").iterdir()) == \
         ["animated-still.png"]
+
+
+def test_jobs_2_runs_the_cases_in_processes_with_the_serial_summary(suite_out, tmp_path):
+    serial_out, serial_code, _ = suite_out
+    out = tmp_path / "parallel"
+    printed = io.StringIO()
+    with contextlib.redirect_stdout(printed):
+        code = main(["validate", *ALL, "--out", str(out), "--jobs", "2"])
+    assert code == serial_code == 1
+    assert "running 4 cases, 2 at a time" in printed.getvalue()
+    with xr.open_dataset(out / "summary.nc") as parallel, \
+            xr.open_dataset(serial_out / "summary.nc") as serial:
+        assert list(parallel["case"].values) == list(serial["case"].values)
+        assert parallel["passed"].values.tolist() == serial["passed"].values.tolist()
+        np.testing.assert_array_equal(parallel["value"].values, serial["value"].values)
+    assert "crash" in (out / "report.md").read_text()
+
+
+@pytest.mark.parametrize("bad", ["0", "-1", "two"])
+def test_jobs_below_one_or_not_a_number_is_bad_input(bad, capsys):
+    with pytest.raises(SystemExit) as stop:
+        main(["validate", "--jobs", bad])
+    assert stop.value.code == 2
+    assert "--jobs" in capsys.readouterr().err
+
+
+def test_the_report_names_the_commit_it_was_run_from(suite_out):
+    out, _, _ = suite_out
+    revision = source_revision()
+    text = (out / "report.md").read_text()
+    assert (f"(commit {revision})" in text) if revision else ("(commit" not in text)
