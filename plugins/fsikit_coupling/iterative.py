@@ -3,7 +3,9 @@
 Per fluid step of length dt the coupling solves the interface fixed point
 ``F = H(F)`` for the node force F on the wetted nodes::
 
-    H(F):  solid.rollback(); n solid sub-steps of h = dt / n with F held constant
+    H(F):  solid.rollback(); n solid sub-steps of h = dt / n under the force
+           F(s) = (1 - s/dt) F^n + (s/dt) F,  0 <= s <= dt   (force_in_step = "linear";
+           F^n the last step's converged force; "constant": F held)
            x_p, v_p = W x_nodes(t+dt), W v_nodes(t+dt)   the solid's end-of-step surface
            fluid.rollback(); fluid.step(t, dt)          with those boundary particles
            return W^T fluid.solid_boundary_force()
@@ -18,6 +20,13 @@ took with the force the fluid gives it for that boundary: the monolithic step to
 solid's sub-steps; both parts go back to the step's start through
 :class:`fsikit.interfaces.Rollback`, which keeps the pair list, the AMG hierarchy and
 the solid's network.
+
+The linear force is the first-order waveform of Rueth, Uekermann, Mehl, Birken, Monge
+and Bungartz (2021, "Quasi-Newton waveform iteration for partitioned surface-coupled
+multiphysics applications", IJNME 122; preCICE's waveform degree 1): the sub-cycled
+solid sees the force grow over the step as the fluid's does, instead of a jump at the
+step's start that rings its modes faster than the fluid step (docs/coupling.md,
+section 12). The first step of a run (no converged force before it) holds F.
 
 The wetted surface, its particles and the transfer matrix W are the weak coupling's
 (:class:`fsikit_coupling.weak.WeakCoupling`, whose keys this scheme shares). The weak
@@ -49,6 +58,7 @@ from fsikit_coupling.acceleration import Complement, Method, make_acceleration
 from fsikit_coupling.weak import WeakCoupling, WeakParams
 
 OnNoConvergence = Literal["stop", "accept"]
+ForceInStep = Literal["linear", "constant"]
 
 
 def relative_residual(image: np.ndarray, x: np.ndarray) -> float:
@@ -100,6 +110,14 @@ class IterativeParams(WeakParams):
                     "smallest |dx| / |dr| of the columns, at most 1 (the measured "
                     "m_s / (m_s + m_a)), which runs it, at 1.06-1.44 times the solves "
                     "of 'full' on heavier solids (docs/coupling.md, section 8)")
+    force_in_step: ForceInStep = param(
+        "linear", doc="the interface force the solid's sub-steps feel within the fluid "
+                      "step: 'linear' from the last step's converged force to the "
+                      "iterate (waveform iteration, Rueth et al. 2021; the impulse "
+                      "dt (F^n + F) / 2) or 'constant', the iterate held over the step. "
+                      "A light plate's short modes ring under a held force's jump at "
+                      "each step's start and grow (the wet-plate case stops); the ramp "
+                      "keeps them quiet (docs/coupling.md, section 12)")
     filter_limit: float = param(1e-2, check=unit_interval, doc="iqn-ils: QR2 filter, a "
                                 "column is dropped when its part orthogonal to the newer "
                                 "ones is below this fraction of its length (preCICE's "
@@ -135,10 +153,22 @@ class IterativeCoupling(WeakCoupling):
         self.unconverged = 0
         self._warned = False
 
+    def _step_start_force(self) -> np.ndarray | None:
+        """F^n [N/m], the force the solid's sub-steps start from with force_in_step =
+        "linear" (the last converged one, kept as node_force); None: hold the iterate
+        (force_in_step = "constant", or the run's first step)."""
+        ramped = self.params.force_in_step == "linear" and self._last_time is not None
+        return self.node_force if ramped else None
+
     def _trial(self, time: float, dt: float, force: np.ndarray) -> np.ndarray:
-        """H(F): the solid's sub-steps under ``force`` (M, 2) [N/m], then the fluid's
-        step with the boundary where the solid ended; the fluid's node force [N/m]."""
-        self._solid_substeps(time, dt, force)
+        """H(F): the solid's sub-steps under ``force`` (M, 2) [N/m] at the step's end
+        (from :meth:`_step_start_force`, or held), then the fluid's step with the
+        boundary where the solid ended; the fluid's node force [N/m]."""
+        start = self._step_start_force()
+        if start is None:
+            self._solid_substeps(time, dt, force)
+        else:
+            self._solid_substeps(time, dt, start, force_end=force)
         if not np.isfinite(self.solid.state().position).all():
             raise Diverged(time + dt, -1, "coupling diverged",
                            "an iterate of the interface force drove the solid to "
@@ -181,8 +211,11 @@ class IterativeCoupling(WeakCoupling):
             answer = self._accept_best(time, dt, force, best)
         self.acceleration.end_step()
         force[~self.active] = answer[~self.active]     # taken by supports, as in weak
-        self.impulse = self.impulse + dt * force.sum(axis=0)    # what the solid received
+        start = self._step_start_force()
+        mean = force if start is None else 0.5 * (start + force)
+        self.impulse = self.impulse + dt * mean.sum(axis=0)     # what the solid received
         self.node_force = force
+        self._last_time = time
         self.steps += 1
         self.total_iterations += self.iterations
         self.most_iterations = max(self.most_iterations, self.iterations)

@@ -185,16 +185,26 @@ class WeakCoupling:
         self.phase_seconds["forces"] += perf_counter() - started
         self._solid_substeps(time, dt, self.node_force)                    # step 3
 
-    def _solid_substeps(self, time: float, dt: float, force: np.ndarray) -> None:
-        """n = ceil(dt / dt_solid) solid steps of dt / n under ``force`` (M, 2) [N/m];
-        with boundary_velocity = "mean", remember the nodes' mean velocity over them."""
+    def _solid_substeps(self, time: float, dt: float, force: np.ndarray,
+                        force_end: np.ndarray | None = None) -> None:
+        """n = ceil(dt / dt_solid) solid steps of dt / n under ``force`` (M, 2) [N/m]
+        held or, with ``force_end``, varying linearly from ``force`` at ``time`` to
+        ``force_end`` at ``time + dt`` (the solid's ``step_many`` ramps it, a solid
+        without one gets each sub-step's mid-point force); with boundary_velocity =
+        "mean", remember the nodes' mean velocity over them."""
         start = self.solid.state().position
         self.substeps, h = substeps(dt, self.solid.substep_dt())
+        n = self.substeps
         if hasattr(self.solid, "step_many"):       # the same steps in one call
-            self.solid.step_many(time, h, self.substeps, force)
+            if force_end is None:
+                self.solid.step_many(time, h, n, force)
+            else:
+                self.solid.step_many(time, h, n, force, external_force_end=force_end)
         else:
-            for k in range(self.substeps):
-                self.solid.step(time + k * h, h, force)
+            for k in range(n):
+                w = (k + 0.5) / n
+                self.solid.step(time + k * h, h, force if force_end is None
+                                else (1.0 - w) * force + w * force_end)
         if self.params.boundary_velocity == "mean":
             self._mean_velocity = (self.solid.state().position - start) / dt
 

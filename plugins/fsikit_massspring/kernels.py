@@ -9,6 +9,12 @@ them. With ``F(r, v, t) = F_int(r) + F_damp(r, v) + F_ext(t) + m g(t) + F_coupli
     force_kick: F_int(r_new);  v_new = v_half + dt/2 M^-1 F(r_new, v_half, t_n + dt)
     step:       kick_drift then force_kick (the numba backend fuses them in one call)
 
+F_coupling is taken at the step's start in the first half and at its end in the second,
+as F_ext and g are: held (one array) or, in ``step_many`` with ``external_end``, ramped
+linearly over the K steps, F_coupling(t_n + s dt) = (1 - s/K) F_0 + (s/K) F_K
+(:func:`ramp`; the coupling's ``force_in_step = "linear"``). Verlet's velocity update
+is the trapezoid of the force, so the impulse of a ramp is K dt (F_0 + F_K) / 2 exactly.
+
 ``f_int`` is F_int(r_n), reused from the previous step (model.py's cache). The area
 constraint sits between the halves (model.py); a step without it calls ``step``. Damping
 codes: 0 none, 1 relative ``-b (v_i - v_j)``, 2 axial ``-b ((v_i - v_j) . n) n``
@@ -25,6 +31,12 @@ import numpy as np
 from fsikit_massspring.forces import axial_damping_forces, damping_forces, spring_forces
 
 DAMPING_CODES = {None: 0, "relative": 1, "axial": 2}
+
+
+def ramp(start: np.ndarray, end: np.ndarray, w: float) -> np.ndarray:
+    """(1 - w) start + w end: a force varying linearly over a window, at the fraction
+    ``w`` of it (0 the start, 1 the end, both exact)."""
+    return (1.0 - w) * start + w * end
 
 
 @dataclass(frozen=True)
@@ -75,20 +87,30 @@ class NumpyKernels:
         total = self._total(f_int, x_new, v_half, load, gravity, external)
         return v_half + kick * total, f_int
 
-    def step(self, x, v, f_int, loads, gravities, external, dt):
-        """(r_new, v_new, F_int(r_new)): a whole step; ``loads`` and ``gravities`` are
-        the pairs at (t_n, t_n + dt)."""
-        v_half, x_new = self.kick_drift(x, v, f_int, loads[0], gravities[0], external, dt)
-        v_new, f_new = self.force_kick(x_new, v_half, loads[1], gravities[1], external, dt)
+    def step(self, x, v, f_int, loads, gravities, externals, dt):
+        """(r_new, v_new, F_int(r_new)): a whole step; ``loads``, ``gravities`` and
+        ``externals`` (the coupling force) are the pairs at (t_n, t_n + dt)."""
+        v_half, x_new = self.kick_drift(x, v, f_int, loads[0], gravities[0],
+                                        externals[0], dt)
+        v_new, f_new = self.force_kick(x_new, v_half, loads[1], gravities[1],
+                                       externals[1], dt)
         return x_new, v_new, f_new
 
-    def step_many(self, x, v, f_int, load, gravity_start, gravity_end, external, dt):
+    def step_many(self, x, v, f_int, load, gravity_start, gravity_end, external, dt,
+                  external_end=None):
         """(r, v, F_int(r)) after K = len(gravity_start) steps of ``dt`` under one
-        ``load`` (M, 2) [N] and ``external`` force; step k feels g = gravity_start[k] at
-        its start and gravity_end[k] at its end, (K, 2) [m/s^2]. Bit for bit K calls of
-        :meth:`step` (the same operations in the same order)."""
-        for g0, g1 in zip(gravity_start, gravity_end):
-            x, v, f_int = self.step(x, v, f_int, (load, load), (g0, g1), external, dt)
+        ``load`` (M, 2) [N]; step k feels g = gravity_start[k] at its start and
+        gravity_end[k] at its end, (K, 2) [m/s^2], and the coupling force ``external``
+        (M, 2) [N] held, or with ``external_end`` ramped from ``external`` at the first
+        step's start to ``external_end`` at the last one's end (:func:`ramp` at k / K
+        and (k + 1) / K). Bit for bit K calls of :meth:`step` with those pairs (the
+        same operations in the same order)."""
+        count = len(gravity_start)
+        for k, (g0, g1) in enumerate(zip(gravity_start, gravity_end)):
+            externals = ((external, external) if external_end is None else
+                         (ramp(external, external_end, k / count),
+                          ramp(external, external_end, (k + 1) / count)))
+            x, v, f_int = self.step(x, v, f_int, (load, load), (g0, g1), externals, dt)
         return x, v, f_int
 
 
@@ -122,21 +144,26 @@ class NumbaKernels(NumpyKernels):
                     n.mass, n.inv_mass, n.damping, dt, v_new, f_int)
         return v_new, f_int
 
-    def step(self, x, v, f_int, loads, gravities, external, dt):
+    def step(self, x, v, f_int, loads, gravities, externals, dt):
         n = self.net
         x_new, v_new, f_new = np.empty_like(x), np.empty_like(v), np.empty_like(x)
-        _step(x, v, f_int, loads[0], loads[1], gravities[0], gravities[1], external,
-              self.ends, n.k, n.rest, n.b, n.mass, n.inv_mass, n.damping, dt,
-              x_new, v_new, f_new)
+        _step(x, v, f_int, loads[0], loads[1], gravities[0], gravities[1], externals[0],
+              externals[1], self.ends, n.k, n.rest, n.b, n.mass, n.inv_mass, n.damping,
+              dt, x_new, v_new, f_new)
         return x_new, v_new, f_new
 
-    def step_many(self, x, v, f_int, load, gravity_start, gravity_end, external, dt):
+    def step_many(self, x, v, f_int, load, gravity_start, gravity_end, external, dt,
+                  external_end=None):
         """The K steps in one compiled call: no Python and no dispatch per step, which
-        at a few hundred nodes cost more than the step itself."""
+        at a few hundred nodes cost more than the step itself. A held force takes the
+        loop it always took; a ramp one node loop more per step for the force."""
         n = self.net
         x_new, v_new, f_new = x.copy(), v.copy(), f_int.copy()
+        ramped = external_end is not None
+        external = np.ascontiguousarray(external)
         _step_many(x_new, v_new, f_new, load, np.ascontiguousarray(gravity_start),
-                   np.ascontiguousarray(gravity_end), external, self.ends, n.k, n.rest,
+                   np.ascontiguousarray(gravity_end), external,
+                   np.ascontiguousarray(external_end) if ramped else external, ramped, self.ends, n.k, n.rest,
                    n.b, n.mass, n.inv_mass, n.damping, dt)
         return x_new, v_new, f_new
 
@@ -213,24 +240,41 @@ def _force_kick(x_new, v_half, load, gravity, external, springs, k, rest, b, mas
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
-def _step(x, v, f_int, load0, load1, gravity0, gravity1, external, springs, k, rest, b,
-          mass, inv_mass, code, dt, x_new, v_new, f_new):
+def _step(x, v, f_int, load0, load1, gravity0, gravity1, external0, external1, springs, k,
+          rest, b, mass, inv_mass, code, dt, x_new, v_new, f_new):
     v_half = np.empty_like(v)
-    _kick_drift(x, v, f_int, load0, gravity0, external, springs, b, mass, inv_mass, code,
+    _kick_drift(x, v, f_int, load0, gravity0, external0, springs, b, mass, inv_mass, code,
                 dt, v_half, x_new)
-    _force_kick(x_new, v_half, load1, gravity1, external, springs, k, rest, b, mass,
+    _force_kick(x_new, v_half, load1, gravity1, external1, springs, k, rest, b, mass,
                 inv_mass, code, dt, v_new, f_new)
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
-def _step_many(x, v, f_int, load, gravity0, gravity1, external, springs, k, rest, b, mass,
-               inv_mass, code, dt):
+def _ramp(start, end, w, out):
+    """out = (1 - w) start + w end (:func:`ramp`, the same operations)."""
+    for i in range(start.shape[0]):
+        for a in range(2):
+            out[i, a] = (1.0 - w) * start[i, a] + w * end[i, a]
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy")
+def _step_many(x, v, f_int, load, gravity0, gravity1, external0, external1, ramped,
+               springs, k, rest, b, mass, inv_mass, code, dt):
     """``len(gravity0)`` calls of :func:`_step` in place on (x, v, f_int), step s with
-    g = gravity0[s] at its start and gravity1[s] at its end."""
+    g = gravity0[s] at its start and gravity1[s] at its end, and the coupling force
+    external0 held or, ``ramped``, external0 -> external1 over the K steps."""
     x_new, v_new, f_new = np.empty_like(x), np.empty_like(v), np.empty_like(f_int)
-    for s in range(gravity0.shape[0]):
-        _step(x, v, f_int, load, load, gravity0[s], gravity1[s], external, springs, k,
+    count = gravity0.shape[0]
+    start, end = external0, external0
+    if ramped:
+        start, end = external0.copy(), np.empty_like(external0)
+    for s in range(count):
+        if ramped:
+            _ramp(external0, external1, (s + 1) / count, end)
+        _step(x, v, f_int, load, load, gravity0[s], gravity1[s], start, end, springs, k,
               rest, b, mass, inv_mass, code, dt, x_new, v_new, f_new)
         x[:] = x_new
         v[:] = v_new
         f_int[:] = f_new
+        if ramped:
+            start[:] = end

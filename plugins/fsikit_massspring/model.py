@@ -2,12 +2,12 @@
 
 One step of length dt from (r_n, v_n) at time t (paper section 3, "Verlet method")::
 
-    F_n       = F_int(r_n) + F_damp(v_n) + F_ext(t) + M g(t) + F_coupling
+    F_n       = F_int(r_n) + F_damp(v_n) + F_ext(t) + M g(t) + F_coupling(t)
     v_{n+1/2} = v_n + dt/2 M^-1 F_n
     r_{n+1}   = r_n + dt v_{n+1/2}
     (area constraint: r_{n+1}, v_{n+1/2} corrected by eqs. 10-12, see constraint.py)
     F_{n+1}   = F_int(r_{n+1}) + F_damp(v_{n+1/2}) + F_ext(t + dt) + M g(t + dt)
-                + F_coupling
+                + F_coupling(t + dt)
     v_{n+1}   = v_{n+1/2} + dt/2 M^-1 F_{n+1}
 
 The two halves are computed by the backend ``solid.params.kernels`` (kernels.py: numba,
@@ -50,7 +50,7 @@ from fsikit.state import Diagnostic, SolidState, SolidTopology
 from fsikit_massspring.area import polygon_area
 from fsikit_massspring.constraint import project
 from fsikit_massspring.forces import kinetic_energy, spring_energy
-from fsikit_massspring.kernels import DAMPING_CODES, KERNELS, Springs
+from fsikit_massspring.kernels import DAMPING_CODES, KERNELS, Springs, ramp
 from fsikit_massspring.loads import Loads
 from fsikit_massspring.network import build_network
 from fsikit_massspring.params import MassSpringParams
@@ -225,19 +225,23 @@ class MassSpringSolid:
         self.phase_seconds["constraint"] += wallclock.perf_counter() - started
         return result.correction
 
-    def step(self, time: float, dt: float, external_force: np.ndarray | None = None) -> None:
+    def step(self, time: float, dt: float, external_force: np.ndarray | None = None,
+             external_force_end: np.ndarray | None = None) -> None:
         """One velocity-Verlet step from ``time`` to ``time + dt`` [s] (module docstring),
-        by the backend ``solid.params.kernels`` (kernels.py)."""
+        by the backend ``solid.params.kernels`` (kernels.py). ``external_force`` (M, 2)
+        [N] is F_coupling at the step's start, ``external_force_end`` at its end (None:
+        the same, a held force)."""
         started = wallclock.perf_counter()
         x, v = self._position, self.velocity
         cache = self._spring_cache
         f_int = (cache[1] if cache is not None and cache[0] == self._steps
                  else self.kernels.internal(x))
         external = self._zero if external_force is None else external_force
+        external_end = external if external_force_end is None else external_force_end
         (load0, g0), (load1, g1) = self._applied(time), self._applied(time + dt)
         if not self.constrained:
             x_new, v_new, f_int = self.kernels.step(x, v, f_int, (load0, load1), (g0, g1),
-                                                    external, dt)
+                                                    (external, external_end), dt)
         else:
             v_half, x_new = self.kernels.kick_drift(x, v, f_int, load0, g0, external, dt)
             self.phase_seconds["forces"] += wallclock.perf_counter() - started
@@ -245,7 +249,8 @@ class MassSpringSolid:
             started = wallclock.perf_counter()
             x_new = x_new + correction
             v_half = v_half + correction / dt
-            v_new, f_int = self.kernels.force_kick(x_new, v_half, load1, g1, external, dt)
+            v_new, f_int = self.kernels.force_kick(x_new, v_half, load1, g1, external_end,
+                                                   dt)
         self.velocity = v_new
         x_new.flags.writeable = False        # the position setter's guard, without its copy
         self._position = x_new
@@ -254,19 +259,29 @@ class MassSpringSolid:
         self.phase_seconds["forces"] += wallclock.perf_counter() - started
 
     def step_many(self, time: float, dt: float, count: int,
-                  external_force: np.ndarray | None = None) -> None:
-        """``count`` steps of ``dt`` [s] from ``time``, step k from ``time + k dt``,
-        under one ``external_force`` (what a coupling's sub-cycle does): bit for bit
-        ``count`` calls of :meth:`step`, in one call of the backend while the loads
-        stay the same over the window and no area constraint acts (else step by
-        step). Gravity may ramp: g(t) is taken at every step's start and end."""
+                  external_force: np.ndarray | None = None,
+                  external_force_end: np.ndarray | None = None) -> None:
+        """``count`` steps of ``dt`` [s] from ``time``, step k from ``time + k dt``
+        (what a coupling's sub-cycle does), under ``external_force`` (M, 2) [N] held or,
+        with ``external_force_end``, varying linearly from it at ``time`` to
+        ``external_force_end`` at ``time + count dt`` (kernels.ramp at k / count and
+        (k + 1) / count: each step's start and end). Bit for bit ``count`` calls of
+        :meth:`step` with those forces, in one call of the backend while the loads stay
+        the same over the window and no area constraint acts (else step by step).
+        Gravity may ramp: g(t) is taken at every step's start and end."""
         start = time + np.arange(count) * dt          # time + k dt, as the loop has it
         end = float(start[-1] + dt)
         loads_change = any(time < bound <= end for window in self.loads.windows
                            for bound in window)
         if self.constrained or loads_change:
             for k in range(count):
-                self.step(float(start[k]), dt, external_force)
+                if external_force_end is None:
+                    self.step(float(start[k]), dt, external_force)
+                else:
+                    held = self._zero if external_force is None else external_force
+                    self.step(float(start[k]), dt,
+                              ramp(held, external_force_end, k / count),
+                              ramp(held, external_force_end, (k + 1) / count))
             return
         started = wallclock.perf_counter()
         cache = self._spring_cache
@@ -275,7 +290,8 @@ class MassSpringSolid:
         x_new, v_new, f_int = self.kernels.step_many(
             self._position, self.velocity, f_int, self.loads.at(time),
             self._gravity(start), self._gravity(start + dt),
-            self._zero if external_force is None else external_force, dt)
+            self._zero if external_force is None else external_force, dt,
+            external_force_end)
         self.velocity = v_new
         x_new.flags.writeable = False
         self._position = x_new
