@@ -4,8 +4,8 @@ Per fluid step of length dt the coupling solves the interface fixed point
 ``F = H(F)`` for the node force F on the wetted nodes::
 
     H(F):  solid.rollback(); n solid sub-steps of h = dt / n under the force
-           F(s) = (1 - s/dt) F^n + (s/dt) F,  0 <= s <= dt   (force_in_step = "linear";
-           F^n the last step's converged force; "constant": F held)
+           F(s) = (1 - s/dt) F^n + (s/dt) F,  0 <= s <= dt   (force_in_step "linear";
+           F^n the last step's converged force; "constant": F held over the step)
            x_p, v_p = W x_nodes(t+dt), W v_nodes(t+dt)   the solid's end-of-step surface
            fluid.rollback(); fluid.step(t, dt)          with those boundary particles
            return W^T fluid.solid_boundary_force()
@@ -24,9 +24,13 @@ the solid's network.
 The linear force is the first-order waveform of Rueth, Uekermann, Mehl, Birken, Monge
 and Bungartz (2021, "Quasi-Newton waveform iteration for partitioned surface-coupled
 multiphysics applications", IJNME 122; preCICE's waveform degree 1): the sub-cycled
-solid sees the force grow over the step as the fluid's does, instead of a jump at the
-step's start that rings its modes faster than the fluid step (docs/coupling.md,
-section 12). The first step of a run (no converged force before it) holds F.
+solid sees the force grow over the step as the fluid's does. It pairs with the fluid
+being handed the solid's end-of-step velocity (``boundary_velocity = "end"``), the held
+force with the step's mean velocity (``"mean"``); ``force_in_step = "auto"`` (the
+default) takes that pair. A held force with the end velocity lets a light solid's modes
+that ring faster than the fluid step (omega dt > pi dry) grow; a ramp with the mean
+velocity lags the added mass by half a step, and diverges (docs/coupling.md, section
+12). The first step of a run (no converged force before it) holds F.
 
 The wetted surface, its particles and the transfer matrix W are the weak coupling's
 (:class:`fsikit_coupling.weak.WeakCoupling`, whose keys this scheme shares). The weak
@@ -58,7 +62,7 @@ from fsikit_coupling.acceleration import Complement, Method, make_acceleration
 from fsikit_coupling.weak import WeakCoupling, WeakParams
 
 OnNoConvergence = Literal["stop", "accept"]
-ForceInStep = Literal["linear", "constant"]
+ForceInStep = Literal["auto", "linear", "constant"]
 
 
 def relative_residual(image: np.ndarray, x: np.ndarray) -> float:
@@ -111,13 +115,14 @@ class IterativeParams(WeakParams):
                     "m_s / (m_s + m_a)), which runs it, at 1.06-1.44 times the solves "
                     "of 'full' on heavier solids (docs/coupling.md, section 8)")
     force_in_step: ForceInStep = param(
-        "linear", doc="the interface force the solid's sub-steps feel within the fluid "
-                      "step: 'linear' from the last step's converged force to the "
-                      "iterate (waveform iteration, Rueth et al. 2021; the impulse "
-                      "dt (F^n + F) / 2) or 'constant', the iterate held over the step. "
-                      "A light plate's short modes ring under a held force's jump at "
-                      "each step's start and grow (the wet-plate case stops); the ramp "
-                      "keeps them quiet (docs/coupling.md, section 12)")
+        "auto", doc="the interface force the solid's sub-steps feel within the fluid "
+                    "step: 'linear' from the last step's converged force to the iterate "
+                    "(waveform iteration, Rueth et al. 2021; the impulse dt (F^n + F) / "
+                    "2), 'constant' the iterate held over the step, or 'auto': 'linear' "
+                    "with boundary_velocity = 'end', 'constant' with 'mean' (the pairs "
+                    "that are stable; a held force with the end velocity lets a light "
+                    "plate's short modes grow; 'linear' with 'mean' lags the added mass "
+                    "and diverges, a bad input: docs/coupling.md, section 12)")
     filter_limit: float = param(1e-2, check=unit_interval, doc="iqn-ils: QR2 filter, a "
                                 "column is dropped when its part orthogonal to the newer "
                                 "ones is below this fraction of its length (preCICE's "
@@ -138,6 +143,12 @@ class IterativeCoupling(WeakCoupling):
                                  f"the {role} plugin cannot undo (it has no "
                                  f"checkpoint()/rollback()); use coupling.plugin = "
                                  f"\"weak\"", key="coupling.plugin")
+        if params.force_in_step == "linear" and params.boundary_velocity == "mean":
+            raise InputError("force_in_step = \"linear\" with boundary_velocity = "
+                             "\"mean\" lags the fluid's added mass by half a step and "
+                             "diverges (docs/coupling.md, section 12); use \"auto\", or "
+                             "boundary_velocity = \"end\"",
+                             key="coupling.params.force_in_step")
         super().__init__(scene, params, fluid=fluid, solid=solid)
         touched = np.asarray(abs(self.surface.matrix).sum(axis=0)).ravel() > 0
         self.active = touched & ~solid.topology().fixed      # nodes that feel the force
@@ -145,6 +156,9 @@ class IterativeCoupling(WeakCoupling):
             params.acceleration, relaxation=params.relaxation,
             max_columns=params.max_used_iterations, reuse_steps=params.time_steps_reused,
             filter_limit=params.filter_limit, complement=params.complement)
+        mode = params.force_in_step                # ramped or held in a step
+        self.ramped = mode == "linear" or (mode == "auto"
+                                           and params.boundary_velocity == "end")
         self.iterations = 0           # fluid solves in the last step
         self.residual = 0.0           # its final relative residual
         self.steps = 0
@@ -154,11 +168,10 @@ class IterativeCoupling(WeakCoupling):
         self._warned = False
 
     def _step_start_force(self) -> np.ndarray | None:
-        """F^n [N/m], the force the solid's sub-steps start from with force_in_step =
-        "linear" (the last converged one, kept as node_force); None: hold the iterate
-        (force_in_step = "constant", or the run's first step)."""
-        ramped = self.params.force_in_step == "linear" and self._last_time is not None
-        return self.node_force if ramped else None
+        """F^n [N/m], the force the solid's sub-steps start from when the force is
+        ramped (the last converged one, kept as node_force); None: hold the iterate
+        (a held force, or the run's first step)."""
+        return self.node_force if self.ramped and self._last_time is not None else None
 
     def _trial(self, time: float, dt: float, force: np.ndarray) -> np.ndarray:
         """H(F): the solid's sub-steps under ``force`` (M, 2) [N/m] at the step's end

@@ -33,31 +33,42 @@ def build(damping, scheme=IterativeCoupling, **params):
     return scheme(scene(), options, fluid=fluid, solid=solid), fluid, solid
 
 
-def monolithic_step(coupling, x, v, dt):
-    """(x', v') of the implicit step m v' = m v + dt W^T F_p(W x', W v'), x' = x + dt v'
-    with the fake's F_p = -k (x_p - c) - b v_p + push: one linear solve."""
+def monolithic_step(coupling, x, v, dt, start_force=None):
+    """(x', v') of the implicit step m v' = m v + dt F_s, x' = x + dt v', with the fake's
+    F_p = -k (x_p - c) - b v_p + push at the end, F' = W^T F_p(W x', W v'), and F_s = F'
+    (force held) or, given the last step's converged node force F^n, the sub-step's mean
+    of the ramp (F^n + F') / 2 (the fake solid takes one sub-step, at its mid-point
+    force): one linear solve."""
     p = coupling.fluid.p
     W = coupling.surface.matrix.toarray()
     m = coupling.solid.mass[:, None]
-    WtW = W.T @ W
-    A = np.diag(m[:, 0]) + dt * (p.stiffness * dt + p.damping) * WtW
+    share = 1.0 if start_force is None else 0.5
+    A = np.diag(m[:, 0]) + share * dt * (p.stiffness * dt + p.damping) * (W.T @ W)
     g = W.T @ (-p.stiffness * (W @ x - np.asarray(p.centre)) + np.asarray(p.push))
-    v_new = np.linalg.solve(A, m * v + dt * g)
+    rhs = m * v + share * dt * g
+    if start_force is not None:
+        rhs = rhs + 0.5 * dt * start_force
+    v_new = np.linalg.solve(A, rhs)
     return x + dt * v_new, v_new
 
 
+@pytest.mark.parametrize("force_in_step", ["constant", "linear"])
 @pytest.mark.parametrize("method", ["iqn-ils", "aitken", "constant"])
 @pytest.mark.parametrize("damping", [0.3, 3000.0])
-def test_converged_steps_are_the_monolithic_steps(method, damping):
+def test_converged_steps_are_the_monolithic_steps(method, damping, force_in_step):
     """damping 3000 N s/m^2 makes dt b / m about 3-6: an added mass several times the
     solid's, where the weak scheme diverges (next test); the iterative one still gives
-    the implicit step, to its tolerance."""
+    the implicit step, to its tolerance, with the force held over the step or ramped
+    from the last converged one (the first step holds it: no force before it)."""
     coupling, fluid, solid = build(damping, acceleration=method, tolerance=1e-10,
-                                   max_iterations=400, relaxation=0.1)
+                                   max_iterations=400, relaxation=0.1,
+                                   force_in_step=force_in_step)
     x, v = solid.x.copy(), solid.v.copy()
     for k in range(5):
+        start = (coupling.node_force.copy() if force_in_step == "linear" and k
+                 else None)
         coupling.advance(k * DT, DT)
-        x, v = monolithic_step(coupling, x, v, DT)
+        x, v = monolithic_step(coupling, x, v, DT, start)
         scale = np.abs(v).max()
         np.testing.assert_allclose(solid.v, v, atol=1e-7 * scale)
         np.testing.assert_allclose(solid.x, x, atol=1e-9)
