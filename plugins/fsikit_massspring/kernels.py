@@ -145,11 +145,13 @@ class NumbaKernels(NumpyKernels):
         return v_new, f_int
 
     def step(self, x, v, f_int, loads, gravities, externals, dt):
+        if externals[0] is not externals[1]:        # a ramped force: the two halves
+            return super().step(x, v, f_int, loads, gravities, externals, dt)
         n = self.net
         x_new, v_new, f_new = np.empty_like(x), np.empty_like(v), np.empty_like(x)
         _step(x, v, f_int, loads[0], loads[1], gravities[0], gravities[1], externals[0],
-              externals[1], self.ends, n.k, n.rest, n.b, n.mass, n.inv_mass, n.damping,
-              dt, x_new, v_new, f_new)
+              self.ends, n.k, n.rest, n.b, n.mass, n.inv_mass, n.damping, dt,
+              x_new, v_new, f_new)
         return x_new, v_new, f_new
 
     def step_many(self, x, v, f_int, load, gravity_start, gravity_end, external, dt,
@@ -159,12 +161,13 @@ class NumbaKernels(NumpyKernels):
         loop it always took; a ramp one node loop more per step for the force."""
         n = self.net
         x_new, v_new, f_new = x.copy(), v.copy(), f_int.copy()
-        ramped = external_end is not None
-        external = np.ascontiguousarray(external)
-        _step_many(x_new, v_new, f_new, load, np.ascontiguousarray(gravity_start),
-                   np.ascontiguousarray(gravity_end), external,
-                   np.ascontiguousarray(external_end) if ramped else external, ramped, self.ends, n.k, n.rest,
-                   n.b, n.mass, n.inv_mass, n.damping, dt)
+        arrays = (x_new, v_new, f_new, load, np.ascontiguousarray(gravity_start),
+                  np.ascontiguousarray(gravity_end), np.ascontiguousarray(external))
+        network = (self.ends, n.k, n.rest, n.b, n.mass, n.inv_mass, n.damping, dt)
+        if external_end is None:
+            _step_many(*arrays, *network)
+        else:
+            _step_many_ramped(*arrays, np.ascontiguousarray(external_end), *network)
         return x_new, v_new, f_new
 
 
@@ -240,12 +243,12 @@ def _force_kick(x_new, v_half, load, gravity, external, springs, k, rest, b, mas
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
-def _step(x, v, f_int, load0, load1, gravity0, gravity1, external0, external1, springs, k,
-          rest, b, mass, inv_mass, code, dt, x_new, v_new, f_new):
+def _step(x, v, f_int, load0, load1, gravity0, gravity1, external, springs, k, rest, b,
+          mass, inv_mass, code, dt, x_new, v_new, f_new):
     v_half = np.empty_like(v)
-    _kick_drift(x, v, f_int, load0, gravity0, external0, springs, b, mass, inv_mass, code,
+    _kick_drift(x, v, f_int, load0, gravity0, external, springs, b, mass, inv_mass, code,
                 dt, v_half, x_new)
-    _force_kick(x_new, v_half, load1, gravity1, external1, springs, k, rest, b, mass,
+    _force_kick(x_new, v_half, load1, gravity1, external, springs, k, rest, b, mass,
                 inv_mass, code, dt, v_new, f_new)
 
 
@@ -258,23 +261,35 @@ def _ramp(start, end, w, out):
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
-def _step_many(x, v, f_int, load, gravity0, gravity1, external0, external1, ramped,
-               springs, k, rest, b, mass, inv_mass, code, dt):
+def _step_many(x, v, f_int, load, gravity0, gravity1, external, springs, k, rest, b, mass,
+               inv_mass, code, dt):
     """``len(gravity0)`` calls of :func:`_step` in place on (x, v, f_int), step s with
-    g = gravity0[s] at its start and gravity1[s] at its end, and the coupling force
-    external0 held or, ``ramped``, external0 -> external1 over the K steps."""
+    g = gravity0[s] at its start and gravity1[s] at its end, the coupling force held."""
     x_new, v_new, f_new = np.empty_like(x), np.empty_like(v), np.empty_like(f_int)
-    count = gravity0.shape[0]
-    start, end = external0, external0
-    if ramped:
-        start, end = external0.copy(), np.empty_like(external0)
-    for s in range(count):
-        if ramped:
-            _ramp(external0, external1, (s + 1) / count, end)
-        _step(x, v, f_int, load, load, gravity0[s], gravity1[s], start, end, springs, k,
+    for s in range(gravity0.shape[0]):
+        _step(x, v, f_int, load, load, gravity0[s], gravity1[s], external, springs, k,
               rest, b, mass, inv_mass, code, dt, x_new, v_new, f_new)
         x[:] = x_new
         v[:] = v_new
         f_int[:] = f_new
-        if ramped:
-            start[:] = end
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy")
+def _step_many_ramped(x, v, f_int, load, gravity0, gravity1, external0, external1, springs,
+                      k, rest, b, mass, inv_mass, code, dt):
+    """:func:`_step_many` with the coupling force ramped from external0 at the first
+    step's start to external1 at the last one's end (:func:`_ramp` at s / K, (s + 1) / K)."""
+    x_new, v_new, f_new = np.empty_like(x), np.empty_like(v), np.empty_like(f_int)
+    v_half = np.empty_like(v)
+    count = gravity0.shape[0]
+    start, end = external0.copy(), np.empty_like(external0)
+    for s in range(count):
+        _ramp(external0, external1, (s + 1) / count, end)
+        _kick_drift(x, v, f_int, load, gravity0[s], start, springs, b, mass, inv_mass,
+                    code, dt, v_half, x_new)
+        _force_kick(x_new, v_half, load, gravity1[s], end, springs, k, rest, b, mass,
+                    inv_mass, code, dt, v_new, f_new)
+        x[:] = x_new
+        v[:] = v_new
+        f_int[:] = f_new
+        start[:] = end

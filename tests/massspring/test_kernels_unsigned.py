@@ -33,7 +33,7 @@ def test_unsigned_ends_change_no_bit(damping):
     outputs = []
     for ends in (net.springs, fast.ends):
         out = [np.empty_like(x) for _ in range(3)]
-        kernels._step(x, v, f, load, load, g, g, load, load, ends, net.k, net.rest, net.b,
+        kernels._step(x, v, f, load, load, g, g, load, ends, net.k, net.rest, net.b,
                       net.mass, net.inv_mass, net.damping, 1e-3, *out)
         outputs.append(out)
     for signed, unsigned in zip(*outputs):
