@@ -114,10 +114,15 @@ class SolidModel(Protocol):
         """One integrator step; ``external_force`` is (M, 2) [N] added to the node forces."""
 
     # Optional (not part of the runtime check): ``step_many(time, dt, count,
-    # external_force=None)``, ``count`` steps of ``dt``, step k from ``time + k dt``,
-    # each under ``external_force``: bit for bit ``count`` calls of ``step``, in one
-    # call (a stiff solid sub-cycles hundreds of times per fluid step, and the Python
-    # around each call costs more than a compiled step). Couplings use it when present.
+    # external_force=None, external_force_end=None)``, ``count`` steps of ``dt``, step k
+    # from ``time + k dt``, each under ``external_force``: bit for bit ``count`` calls of
+    # ``step``, in one call (a stiff solid sub-cycles hundreds of times per fluid step,
+    # and the Python around each call costs more than a compiled step). With
+    # ``external_force_end`` the force varies linearly from ``external_force`` at
+    # ``time`` to ``external_force_end`` at ``time + count dt``, each step feeling it at
+    # its start and its end (the iterative coupling's ``force_in_step``); the keyword is
+    # passed only then. Couplings use it when present; without it a ramp reaches
+    # ``step`` as each sub-step's mid-point force.
 
     def volume(self) -> float:
         """Area [m^2] enclosed by the boundary polygon (2D volume)."""
