@@ -2,15 +2,18 @@
 the plate's short waves, and the one-mode analysis of the coupled step that explains them.
 
 **Runs.** The ``wet-plate`` scene with a plate of density ``--density`` (default the
-water's, 1000 kg/m^3) and the iterative coupling at each fluid step of ``--dts`` (each
-run is kept in ``--cache`` as its run file and reused; ``--set`` adds scene overrides,
-part of the cached name), projects the wetted row's displacement on the clamped span's
+water's, 1000 kg/m^3) and the iterative coupling at each fluid step of ``--dts`` and each
+``coupling.params.force_in_step`` of ``--forces`` (each run is kept in ``--cache`` as its
+run file and reused; ``--set`` adds scene overrides, part of the cached name), projects the wetted row's displacement on the clamped span's
 sine series, w(x, t) = sum_n a_n(t) sin(n pi x / L), prints a_n at the last frame (and
 with ``--steps`` at every frame) and draws |a_n(t)| for the long waves n = 1, 2 and the
 short ones n = 7 ... 12::
 
-    python benchmarks/coupling_wet_plate_short_waves.py \\
+    python benchmarks/coupling_wet_plate_short_waves.py --forces constant \\
         --figure docs/figures/coupling-wet-plate-short-waves.png
+    python benchmarks/coupling_wet_plate_short_waves.py --density 100 --dts 1e-3 \\
+        --forces constant auto --interval 1e-3 \\
+        --figure docs/figures/coupling-wet-plate-light-ramp.png
     python benchmarks/coupling_wet_plate_short_waves.py --density 100 --dts 1e-3 \\
         --end 0.004 --interval 1e-3 --steps --set 'coupling.params.boundary_velocity="mean"'
 
@@ -40,26 +43,28 @@ SCHEMES = {"held, end": (False, False), "linear, end": (True, False),
            "held, mean": (False, True), "linear, mean": (True, True)}
 
 
-def run_file(cache: Path, density: float, dt: float, end: float, interval: float,
-             overrides: list[str]) -> Path:
-    """The run file of the plate of ``density`` [kg/m^3] at fluid step ``dt`` [s] to
-    ``end`` [s], frames every ``interval`` [s], with the scene ``overrides``."""
+def run_file(cache: Path, density: float, dt: float, force: str, end: float,
+             interval: float, overrides: list[str]) -> Path:
+    """The run file of the plate of ``density`` [kg/m^3] at fluid step ``dt`` [s] with
+    force_in_step = ``force`` to ``end`` [s], frames every ``interval`` [s], with the
+    scene ``overrides``."""
     from fsikit.errors import FsikitError
     from fsikit.scene import load_scene
     from fsikit.scheduler import run_scene
 
     tag = "".join(f"-{o.split('.')[-1]}" for o in overrides).replace('"', "")
-    out = cache / f"wet-plate-rho{density:g}-dt{dt:g}-end{end:g}-out{interval:g}{tag}.nc"
+    out = cache / (f"wet-plate-rho{density:g}-dt{dt:g}-{force}-end{end:g}-out{interval:g}"
+                   f"{tag}.nc")
     if not out.exists():
         cache.mkdir(parents=True, exist_ok=True)
         scene = load_scene("wet-plate", [
             f"solid.params.material.density={density}", 'coupling.plugin="iterative"',
-            f"time.dt={dt}", f"scene.end_time={end}", f"scene.output_interval={interval}",
-            *overrides])
+            f"time.dt={dt}", f'coupling.params.force_in_step="{force}"',
+            f"scene.end_time={end}", f"scene.output_interval={interval}", *overrides])
         try:
             run_scene(scene, out=out)
         except FsikitError as err:          # the unstable run stops; its frames are kept
-            print(f"dt = {dt:g} s: {str(err).splitlines()[0]}")
+            print(f"dt = {dt:g} s, {force}: {str(err).splitlines()[0]}")
     return out
 
 
@@ -117,21 +122,22 @@ def one_mode_table() -> None:
             print(f"  omega dt = {omega_dt:3.1f}: " + "  ".join(f"{r:7.3f}" for r in radii))
 
 
-def figure(runs: dict[float, Path], density: float, path: Path) -> None:
+def figure(runs: dict[tuple[float, str], Path], density: float, path: Path) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(1, len(runs), figsize=(4.2 * len(runs), 3.3), sharey=True)
-    for ax, (dt, file) in zip(np.atleast_1d(axes), runs.items()):
+    for ax, ((dt, force), file) in zip(np.atleast_1d(axes), runs.items()):
         with xr.open_dataset(file) as ds:
             t, a = sine_amplitudes(ds)
         for j, n in enumerate(MODES):
             if n <= 2 or n >= 7:
                 ax.semilogy(t, np.abs(a[:, j]) * 1e6 + 1e-3, lw=1.6 if n <= 2 else 1,
                             ls="-" if n % 2 else "--", label=f"n = {n}")
-        ax.set_title(f"dt = {dt * 1e3:g} ms (reached t = {t[-1]:.3f} s)", fontsize=9)
+        ax.set_title(f"dt = {dt * 1e3:g} ms, force {force} (reached t = {t[-1]:.3f} s)",
+                     fontsize=9)
         ax.set_xlabel("t [s]")
         ax.set_ylim(0.1, 1e3)
     np.atleast_1d(axes)[0].set_ylabel("|a_n| [um] (sine series of the wetted row)")
@@ -145,6 +151,8 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--density", type=float, default=1000.0, help="plate [kg/m^3]")
     parser.add_argument("--dts", type=float, nargs="+", default=[1e-3, 5e-4])
+    parser.add_argument("--forces", nargs="+", default=["auto"],
+                        choices=["auto", "linear", "constant"], help="force_in_step")
     parser.add_argument("--end", type=float, default=0.1, help="end time [s]")
     parser.add_argument("--interval", type=float, default=0.002, help="frames [s]")
     parser.add_argument("--set", action="append", default=[], dest="overrides",
@@ -158,13 +166,14 @@ def main() -> None:
     if args.one_mode:
         one_mode_table()
         return
-    runs = {dt: run_file(args.cache, args.density, dt, args.end, args.interval,
-                         args.overrides) for dt in args.dts}
-    for dt, file in runs.items():
+    runs = {(dt, force): run_file(args.cache, args.density, dt, force, args.end,
+                                  args.interval, args.overrides)
+            for dt in args.dts for force in args.forces}
+    for (dt, force), file in runs.items():
         with xr.open_dataset(file) as ds:
             t, a = sine_amplitudes(ds)
         for k in range(len(t)) if args.steps else [len(t) - 1]:
-            print(f"dt = {dt:g} s, t = {t[k]:.4f} s: a_n [um] n = 1..12: "
+            print(f"dt = {dt:g} s, {force}, t = {t[k]:.4f} s: a_n [um] n = 1..12: "
                   + " ".join(f"{v * 1e6:.1f}" for v in a[k]))
     if args.figure is not None:
         figure(runs, args.density, args.figure)
