@@ -8,10 +8,14 @@ residual through the row of ``P`` (no transpose of ``P`` is stored), and each ke
 one pass over its matrix.
 
 The index arrays may be any integer type; unsigned ones (int32 viewed as uint32) spare
-numba its test for negative indices, which halves the time of these loops.
+numba its test for negative indices, which halves the time of these loops. ``P`` is
+given by its rows' first and past-the-end entries (``p_start``, ``p_stop``) rather than
+by ``indptr``, so that the finest level's ``P``, whose rows are those of an older
+matrix's unknowns, is read in place through two row arrays instead of being copied
+(``fsikit_mps.ppe_amg``; 23 MB at 320k particles, each step).
 
-Typical use (``a = (indptr, indices, data)`` of a CSR matrix ``A``, ``p`` those of
-``P``, ``b`` (n,), ``coarse`` (m,))::
+Typical use (``a = (indptr, indices, data)`` of a CSR matrix ``A``,
+``p = (indptr[:-1], indptr[1:], indices, data)`` of ``P``, ``b`` (n,), ``coarse`` (m,))::
 
     x = forward_sweep_from_zero(*a, b)
     sweep(*a, b, x, True)                          # symmetric Gauss-Seidel
@@ -64,25 +68,26 @@ def sweep(indptr, indices, data, b, x, backward):
 
 
 @jit
-def restricted_residual(indptr, indices, data, p_indptr, p_indices, p_data, p_columns,
-                        x, b):
-    """``P^T (b - A x)`` (p_columns,), from the CSR arrays of ``A`` and ``P``."""
+def restricted_residual(indptr, indices, data, p_start, p_stop, p_indices, p_data,
+                        p_columns, x, b):
+    """``P^T (b - A x)`` (p_columns,), from the CSR arrays of ``A`` and the rows of
+    ``P`` (row i: entries ``p_start[i]:p_stop[i]`` of ``p_indices``, ``p_data``)."""
     out = np.zeros(p_columns)
     for i in range(b.shape[0]):
         r = b[i]
         for k in range(indptr[i], indptr[i + 1]):
             r -= data[k] * x[indices[k]]
-        for k in range(p_indptr[i], p_indptr[i + 1]):
+        for k in range(p_start[i], p_stop[i]):
             out[p_indices[k]] += p_data[k] * r
     return out
 
 
 @jit
-def prolong_add(p_indptr, p_indices, p_data, coarse, x):
-    """``x += P coarse``, in place."""
+def prolong_add(p_start, p_stop, p_indices, p_data, coarse, x):
+    """``x += P coarse``, in place (the rows of ``P`` as in :func:`restricted_residual`)."""
     for i in range(x.shape[0]):
         s = 0.0
-        for k in range(p_indptr[i], p_indptr[i + 1]):
+        for k in range(p_start[i], p_stop[i]):
             s += p_data[k] * coarse[p_indices[k]]
         x[i] += s
 
@@ -97,6 +102,31 @@ def residual(indptr, indices, data, x, b):
             r -= data[k] * x[indices[k]]
         out[i] = r
     return out
+
+
+@jit
+def jacobi_smoothed(indptr, indices, data, scale, t_indptr, t_indices, t_data):
+    """``T - diag(scale) (A T)`` in place on the CSR arrays of ``A T`` (the Jacobi-smoothed
+    prolongator), ``T`` given by its CSR arrays, whose entries ``A T`` has at the same
+    places (its diagonal makes them nonzero): each entry ``t - s at``, the operations of
+    scipy's ``T - (scale * A T)``, so the same bits. Returns False, with ``data``
+    untouched, where a row of ``A T`` lacks an entry of ``T`` (an exact cancellation,
+    which scipy's product drops)."""
+    place = np.empty(t_indices.shape[0], np.int64)
+    for i in range(scale.shape[0]):
+        for t in range(t_indptr[i], t_indptr[i + 1]):
+            k = indptr[i]
+            while k < indptr[i + 1] and indices[k] != t_indices[t]:
+                k += 1
+            if k == indptr[i + 1]:
+                return False
+            place[t] = k
+    for i in range(scale.shape[0]):
+        for k in range(indptr[i], indptr[i + 1]):
+            data[k] = -(data[k] * scale[i])
+        for t in range(t_indptr[i], t_indptr[i + 1]):
+            data[place[t]] += t_data[t]
+    return True
 
 
 @jit

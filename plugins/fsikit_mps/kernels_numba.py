@@ -116,13 +116,13 @@ def coupling(x, i, j, re, coefficient):
 @jit
 def _csr(a, b, x, unknown, pressure_particle, kappa, re, coefficient):
     n = x.shape[0]
-    row_of = np.full(n, -1, np.int64)
+    row_of = np.full(n, -1, np.int32)
     rows = np.flatnonzero(unknown)
     for r in range(rows.shape[0]):
         row_of[rows[r]] = r
     diag = np.zeros(n)
-    lower = np.zeros(n, np.int64)            # per particle: unknown neighbours j < i
-    upper = np.zeros(n, np.int64)            # and j > i
+    lower = np.zeros(n, np.int32)            # per particle: unknown neighbours j < i,
+    upper = np.zeros(n, np.int32)            # and j > i; then its next free slots
     for k in range(a.shape[0]):
         i, j = a[k], b[k]
         if not (pressure_particle[i] and pressure_particle[j]):
@@ -135,32 +135,30 @@ def _csr(a, b, x, unknown, pressure_particle, kappa, re, coefficient):
                 upper[i] += 1
                 lower[j] += 1
     size = rows.shape[0]
-    indptr = np.zeros(size + 1, np.int64)
+    indptr = np.zeros(size + 1, np.int32)
     for r in range(size):
         indptr[r + 1] = indptr[r] + lower[rows[r]] + 1 + upper[rows[r]]
     indices = np.empty(indptr[size], np.int32)
     data = np.empty(indptr[size])
-    low = np.zeros(n, np.int64)              # next slot left of the diagonal
-    high = np.zeros(n, np.int64)             # next slot right of the diagonal
     for r in range(size):
         p = rows[r]
         slot = indptr[r] + lower[p]
-        low[p] = indptr[r]
-        high[p] = slot + 1
+        lower[p] = indptr[r]                 # next slot left of the diagonal
+        upper[p] = slot + 1                  # and right of it
         indices[slot] = r
-        data[slot] = diag[p] + kappa[p]
+        data[slot] = diag[p] + kappa[p if kappa.shape[0] > 1 else 0]
     for k in range(a.shape[0]):
         i, j = a[k], b[k]
         if not (unknown[i] and unknown[j]):
             continue
         c = coupling(x, i, j, re, coefficient)
         if c > 0.0:
-            indices[high[i]] = row_of[j]
-            data[high[i]] = -c
-            high[i] += 1
-            indices[low[j]] = row_of[i]
-            data[low[j]] = -c
-            low[j] += 1
+            indices[upper[i]] = row_of[j]
+            data[upper[i]] = -c
+            upper[i] += 1
+            indices[lower[j]] = row_of[i]
+            data[lower[j]] = -c
+            lower[j] += 1
     return indptr, indices, data, rows
 
 
@@ -170,11 +168,18 @@ def assemble_csr(a: np.ndarray, b: np.ndarray, x: np.ndarray, unknown: np.ndarra
     """The PPE of :func:`fsikit_mps.ppe.assemble` written straight into CSR in two passes
     (count, fill); with lexicographically sorted pairs (the cell list's order) the
     column indices of each row come out sorted. ``kappa`` [1/m^2] scalar or (N,), ``re`` [m],
-    ``n0``, ``lam`` [m^2] of the Laplacian."""
+    ``n0``, ``lam`` [m^2] of the Laplacian.
+
+    Memory (the assembly is the step's peak): int32 CSR indices and row pointers, the
+    per-particle counters reused as the rows' fill pointers, a scalar ``kappa`` not spread
+    to (N,). int32 limits the matrix to 2^31 - 1 entries: a ValueError when the pairs
+    could exceed it (N + 2 M >= 2^31 for M pairs, some 70 M particles)."""
+    if len(x) + 2 * len(a) >= 2**31:
+        raise ValueError(f"PPE assembly: {len(x)} particles and {len(a)} pairs may give "
+                         "more than 2^31 - 1 matrix entries (int32 CSR indices)")
     coefficient = 2.0 * DIMENSIONS / (lam * n0)
-    diagonal = np.full(len(x), kappa, float) if np.ndim(kappa) == 0 else \
-        np.ascontiguousarray(kappa, float)
-    indptr, indices, data, rows = _csr(a, b, x, unknown, pressure_particle, diagonal, re,
+    kappa = np.ascontiguousarray(np.atleast_1d(kappa), float)
+    indptr, indices, data, rows = _csr(a, b, x, unknown, pressure_particle, kappa, re,
                                        coefficient)
     size = len(rows)
     matrix = sp.csr_matrix((data, indices, indptr), shape=(size, size))

@@ -77,6 +77,14 @@ def arrays(matrix: sp.csr_matrix) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return (matrix.indptr.view(np.uint32), matrix.indices.view(np.uint32), matrix.data)
 
 
+def rows_of(matrix: sp.csr_matrix) -> tuple[np.ndarray, ...]:
+    """``(start, stop, indices, data)`` of a CSR matrix for the cycle kernels
+    (:mod:`fsikit_mps.kernels_amg`): row i is entries ``start[i]:stop[i]``, views of
+    its :func:`arrays` (no copy)."""
+    indptr, indices, data = arrays(matrix)
+    return indptr[:-1], indptr[1:], indices, data
+
+
 def row_block(matrix: sp.csr_matrix, start: int, stop: int) -> sp.csr_matrix:
     """Rows ``start:stop`` of a CSR matrix, sharing its data and indices (no copy)."""
     low, high = matrix.indptr[start], matrix.indptr[stop]
@@ -148,10 +156,19 @@ def smoothed_prolongator(A: sp.csr_matrix, B: np.ndarray,
     used = np.flatnonzero(np.bincount(T.indices, np.abs(T.data), T.shape[1]) > 0)
     if len(used) < T.shape[1]:
         T, B_coarse = _csr32(T.tocsc()[:, used]), B_coarse[used]
-    weight = OMEGA / spectral_radius(A, inverse_diagonal)
-    AT = _csr32(A @ T)
-    AT.data *= np.repeat(weight * inverse_diagonal, np.diff(AT.indptr))
-    return _csr32(T - AT), B_coarse
+    scale = (OMEGA / spectral_radius(A, inverse_diagonal)) * inverse_diagonal
+    return jacobi_smoothed(T, _csr32(A @ T), scale), B_coarse
+
+
+def jacobi_smoothed(T: sp.csr_matrix, AT: sp.csr_matrix,
+                    scale: np.ndarray) -> sp.csr_matrix:
+    """``P = T - diag(scale) AT`` (``AT = A T``), written over ``AT`` (memory: at 320k
+    particles the setup's largest matrix, 23 MB, is then not held twice), or by scipy
+    where an entry of ``T`` has no place in ``AT`` (an exact cancellation in ``A T``)."""
+    if mg.jacobi_smoothed(*arrays(AT), scale, *arrays(T)):
+        return AT
+    AT.data *= np.repeat(scale, np.diff(AT.indptr))
+    return _csr32(T - AT)
 
 
 class _Hierarchy:
@@ -170,32 +187,30 @@ class _Hierarchy:
                 self.matrices.append(A)
         self.coarsest = np.linalg.pinv(A.toarray())
         self.level_arrays = [arrays(M) for M in self.matrices]
-        self.prolongator_arrays = [(*arrays(P), P.shape[1]) for P in self.prolongators]
+        self.prolongator_arrays = [(*rows_of(P), P.shape[1]) for P in self.prolongators]
         order = np.argsort(keys, kind="stable")
         self.sorted_keys = keys[order]
         self.order = order
 
-    def fine_prolongator(self, keys: np.ndarray) -> sp.csr_matrix:
-        """``P_0`` for the rows ``keys``: a row of the hierarchy's P_0 for a key it
-        knows, a zero row (smoothing only) for a new one."""
-        P = self.prolongators[0]
+    def fine_prolongator(self, keys: np.ndarray) -> tuple:
+        """``P_0`` for the rows ``keys``, as :func:`rows_of` and its column count: a row
+        of the hierarchy's P_0 for a key it knows, an empty row (smoothing only) for a
+        new one. P_0's entries are read in place: only the two row arrays are new."""
         at = np.minimum(np.searchsorted(self.sorted_keys, keys), len(self.order) - 1)
         known = self.sorted_keys[at] == keys
         rows = self.order[at]
+        fine = self.prolongator_arrays[0]
         if known.all() and np.array_equal(rows, np.arange(len(rows))):
-            return P
-        taken = P[rows[known]]
-        lengths = np.zeros(len(keys), np.int32)
-        lengths[known] = np.diff(taken.indptr)
-        indptr = np.concatenate([[0], np.cumsum(lengths)]).astype(np.int32)
-        return sp.csr_matrix((taken.data, taken.indices, indptr), shape=(len(keys),
-                                                                        P.shape[1]))
+            return fine
+        start, stop, indices, data, columns = fine
+        return (np.where(known, start[rows], 0).astype(start.dtype),
+                np.where(known, stop[rows], 0).astype(stop.dtype), indices, data, columns)
 
     def cycle(self, a: tuple, p: tuple | None, b: np.ndarray, level: int = 0) -> np.ndarray:
         """One multigrid cycle (``VISITS`` coarse corrections per level: 1 = V, 2 = W)
         from a zero guess for ``A x = b`` on ``level``; ``a``: the :func:`arrays` of
-        its matrix, ``p`` those of its prolongator and its column count (None: the
-        coarsest level, solved by the pseudo-inverse)."""
+        its matrix, ``p`` the :func:`rows_of` of its prolongator and its column count
+        (None: the coarsest level, solved by the pseudo-inverse)."""
         if p is None:
             return self.coarsest @ b
         x = mg.forward_sweep_from_zero(*a, b)       # symmetric Gauss-Seidel, pre
@@ -209,7 +224,7 @@ class _Hierarchy:
             for _ in range(VISITS - 1):
                 coarse += self.cycle(coarse_a, coarse_p,
                                      mg.residual(*coarse_a, coarse, residual), level + 1)
-        mg.prolong_add(*p[:3], coarse, x)
+        mg.prolong_add(*p[:4], coarse, x)
         mg.sweep(*a, b, x, False)                   # and post
         mg.sweep(*a, b, x, True)
         return x
@@ -252,8 +267,7 @@ class ReusedAMG:
         hierarchy = self._hierarchy
         A = _csr32(A)
         if hierarchy.matrices:
-            P = hierarchy.fine_prolongator(keys)
-            a, p = arrays(A), (*arrays(P), P.shape[1])
+            a, p = arrays(A), hierarchy.fine_prolongator(keys)
 
             def precondition(r: np.ndarray) -> np.ndarray:
                 return hierarchy.cycle(a, p, r)
@@ -303,14 +317,15 @@ def conjugate_gradients(A: sp.csr_matrix, b: np.ndarray, precondition, tolerance
         return np.zeros_like(b), 0
     z = precondition(r)
     d = z.copy()
+    scaled = np.empty_like(b)          # of alpha d and alpha q (memory: no temporaries)
     rz = _dot(r, z)
     iterations = 0
     residual = np.sqrt(_dot(r, r))
     while residual > target and iterations < max_iterations:
         q = A @ d
         alpha = rz / _dot(d, q)
-        x += alpha * d
-        r -= alpha * q
+        x += np.multiply(alpha, d, out=scaled)
+        r -= np.multiply(alpha, q, out=scaled)
         residual = np.sqrt(_dot(r, r))
         iterations += 1
         if residual <= target:

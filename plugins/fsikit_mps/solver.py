@@ -569,6 +569,7 @@ class MPSSolver:
             g = gravity_at(self.gravity, self.gravity_ramp_time, time)
             u_star = u.copy()
             k.add_scaled(u_star, fluid, dt, viscous, g)         # u* = u + dt (visc + g)
+            del viscous                            # memory: the peaks are still to come
             x_star = x.copy()
             k.add_scaled(x_star, advected, dt, u_star, NO_OFFSET)   # r* = r + dt u*
             self.sync_images(u_star)
@@ -586,12 +587,14 @@ class MPSSolver:
             self.sync_images(div)
             surface, unknown, source, kappa = self.pressure_rows(
                 pressure_particle, n_star, n_now, div, dt)
+            del n_now, div                         # memory: the PPE matrix peaks next
             system = k.assemble(near, unknown, source, kappa, self.re_lap, self.n0_lap,
                                 self.lam)
 
-        del x, u, n_now, viscous, div, source      # memory: the AMG setup peaks here
+        del x, u, source, kappa                    # memory: the AMG setup peaks here
         with self._phase("ppe_solve"):
             pressure = self._solve_pressure(system, surface, time + dt)
+        del system                                 # memory: the correction's peak
 
         with self._phase("correction"):
             # pressure accelerations -grad P / rho, eq. 6 (of the felt pressure)

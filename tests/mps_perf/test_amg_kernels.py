@@ -8,7 +8,7 @@ from hypothesis import strategies as st
 from pyamg.relaxation.relaxation import gauss_seidel
 
 from fsikit_mps import kernels_amg as mg
-from fsikit_mps.ppe_amg import arrays
+from fsikit_mps.ppe_amg import arrays, rows_of
 from test_amg_reuse import block, system_at
 
 
@@ -47,7 +47,7 @@ def test_sweeps_equal_pyamg_gauss_seidel(seed, side):
 @given(st.integers(0, 2**32 - 1), st.integers(5, 25))
 def test_residual_restriction_and_prolongation_equal_scipy(seed, side):
     A, P, b, x, coarse = case(seed, side)
-    a, p = arrays(A), arrays(P)
+    a, p = arrays(A), rows_of(P)
     close(mg.residual(*a, x, b), b - A @ x)
     close(mg.restricted_residual(*a, *p, P.shape[1], x, b), P.T @ (b - A @ x))
     got = x.copy()

@@ -61,10 +61,16 @@ def test_preconditioner_is_symmetric_positive_definite_with_new_rows():
     hierarchy = _Hierarchy(old.matrix, old.unknown)
     new = system_at(x + rng.uniform(-0.1, 0.1, x.shape) * L0)
     assert not np.isin(new.unknown, old.unknown).all()   # some rows are new to it
-    P = hierarchy.fine_prolongator(new.unknown)
+    p = hierarchy.fine_prolongator(new.unknown)
+    start, stop = p[0].astype(np.int64), p[1].astype(np.int64)
     fresh = ~np.isin(new.unknown, old.unknown)
-    assert P[np.flatnonzero(fresh)].nnz == 0             # new rows: smoothing only
-    a, p = arrays(new.matrix), (*arrays(P), P.shape[1])
+    assert (stop[fresh] == start[fresh]).all()           # new rows: smoothing only
+    known = np.flatnonzero(~fresh)                       # old rows: the old P_0's
+    P0 = hierarchy.prolongators[0]
+    old_row = np.searchsorted(old.unknown, new.unknown[known])
+    np.testing.assert_array_equal(stop[known] - start[known], np.diff(P0.indptr)[old_row])
+    np.testing.assert_array_equal(start[known], P0.indptr[old_row])
+    a = arrays(new.matrix)
     M = np.stack([hierarchy.cycle(a, p, e) for e in np.eye(len(new.unknown))], axis=1)
     np.testing.assert_allclose(M, M.T, atol=1e-10 * np.abs(M).max())
     assert np.linalg.eigvalsh(0.5 * (M + M.T)).min() > 0
