@@ -2,13 +2,14 @@
 
 Particles are binned into square cells of side ``radius`` (a counting sort by cell);
 each particle then tests the particles of its own and the eight surrounding cells, once
-to count its pairs and once to write them (serial: on a shared 2-core machine the
-threaded version was slower; the list is rebuilt only when the skin is used up). The pairs
-come out in lexicographic order (``a`` ascending, then ``b``), with ``a < b``, as uint32:
-the order a CSR assembly needs to write sorted rows in one pass (the MPS plugin's
-``assemble_csr``), half the memory of int64 indices, and unsigned, so that numba kernels
-index with them without testing for negative indices (20-35 % faster MPS kernels at 20k
-particles).
+to count its pairs (the row offsets ``start``) and once to write them (serial: on a
+shared 2-core machine the threaded version was slower; the list is rebuilt only when
+the skin is used up). The pairs come out by rows (``PairList``: ``a`` ascending, then
+``b``), with ``a < b``, ``b`` as uint32: the order a CSR assembly needs to write sorted
+rows in one pass (the MPS plugin's ``assemble_csr``), a quarter of the memory of two
+int64 indices, and unsigned, so that numba kernels index with them without testing for
+negative indices (20-35 % faster MPS kernels at 20k particles). uint32 limits a list to
+fewer than 2^32 particles (a ValueError beyond).
 
 Typical use::
 
@@ -80,13 +81,11 @@ def _cell_pairs(position: np.ndarray, radius: float):
     for i in range(n):
         count[i + 1] = count[i] + _partners(i, position, r2, cell, start, order, nx, ny,
                                             none, 0, False)
-    a = np.empty(count[n], np.uint32)
     b = np.empty(count[n], np.uint32)
     for i in range(n):
         _partners(i, position, r2, cell, start, order, nx, ny, b, count[i], True)
-        a[count[i]:count[i + 1]] = i
         b[count[i]:count[i + 1]].sort()
-    return a, b
+    return count, b
 
 
 def build_pairs(position: np.ndarray, radius: float) -> PairList:
@@ -97,16 +96,17 @@ def build_pairs(position: np.ndarray, radius: float) -> PairList:
     pairs are then sorted and cast the same way (the order and dtype hold either way).
     """
     position = np.ascontiguousarray(position, dtype=float)
+    if len(position) >= 2**32:
+        raise ValueError(f"{len(position)} particles: the pair list's uint32 indices "
+                         "hold fewer than 2^32")
     if len(position) < 2:
-        empty = np.zeros(0, dtype=np.uint32)
-        return PairList(empty, empty, radius, position.copy())
+        empty = np.zeros(0, dtype=np.int64)
+        return PairList.from_pairs(empty, empty, radius, position.copy(), np.uint32)
     if not np.isfinite(position).all():
         raise ValueError("particle positions must be finite (nan or inf found)")
     cells = np.prod(np.ptp(position, axis=0) / radius + 1.0)
     if cells > 4.0 * len(position) + 1e4:     # scattered far apart: the tree is leaner
         tree = PairList.build(position, radius)
-        order = np.lexsort((tree.b, tree.a))
-        return PairList(tree.a[order].astype(np.uint32), tree.b[order].astype(np.uint32),
-                        radius, tree.origin)
-    a, b = _cell_pairs(position, float(radius))
-    return PairList(a, b, radius, position.copy())
+        return PairList(tree.start, tree.b.astype(np.uint32), radius, tree.origin)
+    start, b = _cell_pairs(position, float(radius))
+    return PairList(start, b, radius, position.copy())

@@ -53,7 +53,7 @@ class NumbaKernels:
                        n0_lap: float, lam: float, mass: float
                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         c_lap = nu * 2.0 * DIMENSIONS / (lam * n0_lap)
-        return fused.explicit_terms(near.pairs.a, near.pairs.b, near.x, u,
+        return fused.explicit_terms(near.pairs.start, near.pairs.b, near.x, u,
                                     near.pressure_particle, fluid, target, re_n, re_lap,
                                     c_lap, mass)
 
@@ -64,7 +64,7 @@ class NumbaKernels:
     def density_and_divergence(self, near: PairsAt, u: np.ndarray, re_n: float,
                                n0: float, with_divergence: bool
                                ) -> tuple[np.ndarray, np.ndarray]:
-        return fused.density_and_divergence(near.pairs.a, near.pairs.b, near.x, u,
+        return fused.density_and_divergence(near.pairs.start, near.pairs.b, near.x, u,
                                             near.pressure_particle, re_n, n0,
                                             with_divergence)
 
@@ -73,7 +73,7 @@ class NumbaKernels:
                                g: np.ndarray, dt: float, re_n: float,
                                n0: float, re_lap: float, n0_lap: float,
                                lam: float) -> np.ndarray:
-        return gravity_divergence_shift(near.pairs.a, near.pairs.b, near.x, fluid,
+        return gravity_divergence_shift(near.pairs.start, near.pairs.b, near.x, fluid,
                                         boundary, density_only, near.pressure_particle,
                                         np.asarray(g, float), dt, re_n, n0, re_lap, n0_lap,
                                         lam)
@@ -81,45 +81,45 @@ class NumbaKernels:
     def assemble(self, near: PairsAt, unknown: np.ndarray, source: np.ndarray,
                  kappa: float | np.ndarray, re_lap: float, n0_lap: float,
                  lam: float) -> PPESystem:
-        return fused.assemble_csr(near.pairs.a, near.pairs.b, near.x, unknown,
+        return fused.assemble_csr(near.pairs.start, near.pairs.b, near.x, unknown,
                                   near.pressure_particle, source, kappa, re_lap, n0_lap,
                                   lam)
 
     def surface_vicinity(self, near: PairsAt, surface: np.ndarray,
                          re: float) -> np.ndarray:
-        return surface_kernels.surface_vicinity(near.pairs.a, near.pairs.b, near.x,
+        return surface_kernels.surface_vicinity(near.pairs.start, near.pairs.b, near.x,
                                                 surface, re)
 
     def pressure_acceleration(self, near: PairsAt, felt: np.ndarray, re_n: float,
                               n0: float, rho: float, gradient: str, reference: str,
                               floor: float) -> np.ndarray:
         symmetric, corrected = FORMS[gradient]
-        return variant_pressure_terms(near.pairs.a, near.pairs.b, near.x, felt,
+        return variant_pressure_terms(near.pairs.start, near.pairs.b, near.x, felt,
                                       near.pressure_particle, re_n, n0, rho,
                                       reference == "min", symmetric, corrected, floor)
 
     def pressure_direction(self, near: PairsAt, felt: np.ndarray,
                            re: float) -> np.ndarray:
-        return surface_kernels.pressure_direction(near.pairs.a, near.pairs.b, near.x,
+        return surface_kernels.pressure_direction(near.pairs.start, near.pairs.b, near.x,
                                                   felt, near.pressure_particle, re)
 
     def mirror_gradient(self, near: PairsAt, felt: np.ndarray, surface: np.ndarray,
                         mirrored: np.ndarray, normal: np.ndarray, h: float, re: float,
                         n0: float) -> np.ndarray:
-        return surface_kernels.mirror_gradient(near.pairs.a, near.pairs.b, near.x, felt,
+        return surface_kernels.mirror_gradient(near.pairs.start, near.pairs.b, near.x, felt,
                                                surface, mirrored, normal, h, re, n0)
 
     def face_pressure(self, near: PairsAt, pressure: np.ndarray, accel: np.ndarray,
                       fluid: np.ndarray, face: np.ndarray, area: np.ndarray,
                       re: float, rho: float) -> np.ndarray:
-        return face_kernels.face_pressure(near.pairs.a, near.pairs.b, near.x, pressure,
+        return face_kernels.face_pressure(near.pairs.start, near.pairs.b, near.x, pressure,
                                           accel, fluid, face, area, re, rho)
 
     def collisions(self, pairs: PairList, x: np.ndarray, u: np.ndarray,
                    moving: np.ndarray, distance: float, restitution: float
                    ) -> tuple[np.ndarray, np.ndarray]:
-        return fused.collisions(pairs.a, pairs.b, x, u, moving, distance, restitution)
+        return fused.collisions(pairs.start, pairs.b, x, u, moving, distance, restitution)
 
     def concentration_gradient(self, near: PairsAt, re: float, n0: float) -> np.ndarray:
-        return surface_kernels.concentration_gradient(near.pairs.a, near.pairs.b, near.x,
+        return surface_kernels.concentration_gradient(near.pairs.start, near.pairs.b, near.x,
                                                       re, n0)

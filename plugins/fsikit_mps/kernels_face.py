@@ -4,7 +4,7 @@ the NumPy reference in ``tests/mps/test_solid_force.py``.
 
 Typical use::
 
-    p_face = face_pressure(a, b, x, pressure, accel, fluid, face, area, re, rho)
+    p_face = face_pressure(start, b, x, pressure, accel, fluid, face, area, re, rho)
 """
 
 from __future__ import annotations
@@ -30,19 +30,20 @@ def _add(f, s, x, pressure, accel, face, area, re, rho, numerator, denominator):
 
 
 @jit
-def face_pressure(a, b, x, pressure, accel, fluid, face, area, re, rho):
+def face_pressure(start, b, x, pressure, accel, fluid, face, area, re, rho):
     """(N,) pressure [Pa] at the face points of the particles with a nonzero ``area``
     (0 elsewhere and where no fluid particle is within ``re`` in front of the face)."""
     n = x.shape[0]
     has_face = (area[:, 0] != 0.0) | (area[:, 1] != 0.0)
     numerator = np.zeros(n)
     denominator = np.zeros(n)
-    for k in range(a.shape[0]):
-        i, j = a[k], b[k]
-        if fluid[i] and has_face[j]:
-            _add(i, j, x, pressure, accel, face, area, re, rho, numerator, denominator)
-        if fluid[j] and has_face[i]:
-            _add(j, i, x, pressure, accel, face, area, re, rho, numerator, denominator)
+    for i in range(start.shape[0] - 1):
+        for k in range(start[i], start[i + 1]):
+            j = b[k]
+            if fluid[i] and has_face[j]:
+                _add(i, j, x, pressure, accel, face, area, re, rho, numerator, denominator)
+            if fluid[j] and has_face[i]:
+                _add(j, i, x, pressure, accel, face, area, re, rho, numerator, denominator)
     out = np.zeros(n)
     for p in range(n):
         if denominator[p] > 0.0:

@@ -16,7 +16,7 @@ variants) is in :mod:`fsikit_mps.kernels_gradient`.
 
 Typical use::
 
-    n_now, accel, force = explicit_terms(a, b, x, u, pressure_particle, fluid, solid,
+    n_now, accel, force = explicit_terms(start, b, x, u, pressure_particle, fluid, solid,
                                          re_n, re_lap, nu * 2 * d / (lam * n0_lap), mass)
 """
 
@@ -45,7 +45,7 @@ def add_scaled(target, mask, scale, values, offset):
 
 
 @jit
-def explicit_terms(a, b, x, u, pressure_particle, fluid, solid, re_n, re_lap, c_lap,
+def explicit_terms(start, b, x, u, pressure_particle, fluid, solid, re_n, re_lap, c_lap,
                    mass):
     """At ``x`` [m]: number density (eq. 5) over every pair, (N,); viscous acceleration
     ``c_lap sum_j (u_j - u_i) w_lap`` [m/s^2] over pressure-particle pairs, (N, 2)
@@ -55,46 +55,48 @@ def explicit_terms(a, b, x, u, pressure_particle, fluid, solid, re_n, re_lap, c_
     density = np.zeros(n)
     accel = np.zeros((n, 2))
     force = np.zeros((n, 2))
-    for k in range(a.shape[0]):
-        i, j = a[k], b[k]
-        dx, dy, r = separation(x, i, j)
-        if r < re_n:
-            w = pair_weight(r, re_n)
-            density[i] += w
-            density[j] += w
-        if r < re_lap and pressure_particle[i] and pressure_particle[j]:
-            c = c_lap * pair_weight(r, re_lap)
-            for d in range(2):
-                term = c * (u[j, d] - u[i, d])          # of j on i; -term of i on j
-                accel[i, d] += term
-                accel[j, d] -= term
-                if fluid[i] and solid[j]:
-                    force[j, d] -= mass * term
-                if fluid[j] and solid[i]:
-                    force[i, d] += mass * term
+    for i in range(start.shape[0] - 1):
+        for k in range(start[i], start[i + 1]):
+            j = b[k]
+            dx, dy, r = separation(x, i, j)
+            if r < re_n:
+                w = pair_weight(r, re_n)
+                density[i] += w
+                density[j] += w
+            if r < re_lap and pressure_particle[i] and pressure_particle[j]:
+                c = c_lap * pair_weight(r, re_lap)
+                for d in range(2):
+                    term = c * (u[j, d] - u[i, d])          # of j on i; -term of i on j
+                    accel[i, d] += term
+                    accel[j, d] -= term
+                    if fluid[i] and solid[j]:
+                        force[j, d] -= mass * term
+                    if fluid[j] and solid[i]:
+                        force[i, d] += mass * term
     return density, accel, force
 
 
 @jit
-def density_and_divergence(a, b, x, u, pressure_particle, re_n, n0, with_divergence):
+def density_and_divergence(start, b, x, u, pressure_particle, re_n, n0, with_divergence):
     """At ``x`` [m]: number density (N,) over every pair (eq. 5) and, if asked, the
     divergence of ``u`` [1/s] over pressure-particle pairs (N,), zeros otherwise."""
     n = x.shape[0]
     density = np.zeros(n)
     divergence = np.zeros(n)
     g0 = DIMENSIONS / n0
-    for k in range(a.shape[0]):
-        i, j = a[k], b[k]
-        dx, dy, r = separation(x, i, j)
-        r2 = r * r
-        if r < re_n:
-            w = pair_weight(r, re_n)
-            density[i] += w
-            density[j] += w
-            if with_divergence and pressure_particle[i] and pressure_particle[j]:
-                flux = ((u[j, 0] - u[i, 0]) * dx + (u[j, 1] - u[i, 1]) * dy) * g0 * w / r2
-                divergence[i] += flux
-                divergence[j] += flux
+    for i in range(start.shape[0] - 1):
+        for k in range(start[i], start[i + 1]):
+            j = b[k]
+            dx, dy, r = separation(x, i, j)
+            r2 = r * r
+            if r < re_n:
+                w = pair_weight(r, re_n)
+                density[i] += w
+                density[j] += w
+                if with_divergence and pressure_particle[i] and pressure_particle[j]:
+                    flux = ((u[j, 0] - u[i, 0]) * dx + (u[j, 1] - u[i, 1]) * dy) * g0 * w / r2
+                    divergence[i] += flux
+                    divergence[j] += flux
     return density, divergence
 
 
@@ -114,7 +116,7 @@ def coupling(x, i, j, re, coefficient):
 
 
 @jit
-def _csr(a, b, x, unknown, pressure_particle, kappa, re, coefficient):
+def _csr(start, b, x, unknown, pressure_particle, kappa, re, coefficient):
     n = x.shape[0]
     row_of = np.full(n, -1, np.int32)
     rows = np.flatnonzero(unknown)
@@ -123,17 +125,18 @@ def _csr(a, b, x, unknown, pressure_particle, kappa, re, coefficient):
     diag = np.zeros(n)
     lower = np.zeros(n, np.int32)            # per particle: unknown neighbours j < i,
     upper = np.zeros(n, np.int32)            # and j > i; then its next free slots
-    for k in range(a.shape[0]):
-        i, j = a[k], b[k]
-        if not (pressure_particle[i] and pressure_particle[j]):
-            continue
-        c = coupling(x, i, j, re, coefficient)
-        if c > 0.0:
-            diag[i] += c
-            diag[j] += c
-            if unknown[i] and unknown[j]:
-                upper[i] += 1
-                lower[j] += 1
+    for i in range(start.shape[0] - 1):
+        for k in range(start[i], start[i + 1]):
+            j = b[k]
+            if not (pressure_particle[i] and pressure_particle[j]):
+                continue
+            c = coupling(x, i, j, re, coefficient)
+            if c > 0.0:
+                diag[i] += c
+                diag[j] += c
+                if unknown[i] and unknown[j]:
+                    upper[i] += 1
+                    lower[j] += 1
     size = rows.shape[0]
     indptr = np.zeros(size + 1, np.int32)
     for r in range(size):
@@ -147,22 +150,23 @@ def _csr(a, b, x, unknown, pressure_particle, kappa, re, coefficient):
         upper[p] = slot + 1                  # and right of it
         indices[slot] = r
         data[slot] = diag[p] + kappa[p if kappa.shape[0] > 1 else 0]
-    for k in range(a.shape[0]):
-        i, j = a[k], b[k]
-        if not (unknown[i] and unknown[j]):
-            continue
-        c = coupling(x, i, j, re, coefficient)
-        if c > 0.0:
-            indices[upper[i]] = row_of[j]
-            data[upper[i]] = -c
-            upper[i] += 1
-            indices[lower[j]] = row_of[i]
-            data[lower[j]] = -c
-            lower[j] += 1
+    for i in range(start.shape[0] - 1):
+        for k in range(start[i], start[i + 1]):
+            j = b[k]
+            if not (unknown[i] and unknown[j]):
+                continue
+            c = coupling(x, i, j, re, coefficient)
+            if c > 0.0:
+                indices[upper[i]] = row_of[j]
+                data[upper[i]] = -c
+                upper[i] += 1
+                indices[lower[j]] = row_of[i]
+                data[lower[j]] = -c
+                lower[j] += 1
     return indptr, indices, data, rows
 
 
-def assemble_csr(a: np.ndarray, b: np.ndarray, x: np.ndarray, unknown: np.ndarray,
+def assemble_csr(start: np.ndarray, b: np.ndarray, x: np.ndarray, unknown: np.ndarray,
                  pressure_particle: np.ndarray, source: np.ndarray,
                  kappa: float | np.ndarray, re: float, n0: float, lam: float) -> PPESystem:
     """The PPE of :func:`fsikit_mps.ppe.assemble` written straight into CSR in two passes
@@ -174,12 +178,12 @@ def assemble_csr(a: np.ndarray, b: np.ndarray, x: np.ndarray, unknown: np.ndarra
     per-particle counters reused as the rows' fill pointers, a scalar ``kappa`` not spread
     to (N,). int32 limits the matrix to 2^31 - 1 entries: a ValueError when the pairs
     could exceed it (N + 2 M >= 2^31 for M pairs, some 70 M particles)."""
-    if len(x) + 2 * len(a) >= 2**31:
-        raise ValueError(f"PPE assembly: {len(x)} particles and {len(a)} pairs may give "
+    if len(x) + 2 * len(b) >= 2**31:
+        raise ValueError(f"PPE assembly: {len(x)} particles and {len(b)} pairs may give "
                          "more than 2^31 - 1 matrix entries (int32 CSR indices)")
     coefficient = 2.0 * DIMENSIONS / (lam * n0)
     kappa = np.ascontiguousarray(np.atleast_1d(kappa), float)
-    indptr, indices, data, rows = _csr(a, b, x, unknown, pressure_particle, kappa, re,
+    indptr, indices, data, rows = _csr(start, b, x, unknown, pressure_particle, kappa, re,
                                        coefficient)
     size = len(rows)
     matrix = sp.csr_matrix((data, indices, indptr), shape=(size, size))
@@ -187,7 +191,7 @@ def assemble_csr(a: np.ndarray, b: np.ndarray, x: np.ndarray, unknown: np.ndarra
 
 
 @jit
-def collisions(a, b, x, velocity, moving, distance, restitution):
+def collisions(start, b, x, velocity, moving, distance, restitution):
     """(du, reaction), both (N, 2) [m/s], of the collision model at positions ``x`` [m]
     (:func:`fsikit_mps.collision.collide_with_reaction`): the velocity changes of the
     moving particles, and on each particle that does not move the negated change of its
@@ -195,30 +199,31 @@ def collisions(a, b, x, velocity, moving, distance, restitution):
     n = x.shape[0]
     du = np.zeros((n, 2))
     reaction = np.zeros((n, 2))
-    for k in range(a.shape[0]):
-        i, j = a[k], b[k]
-        if not (moving[i] or moving[j]):
-            continue
-        dx, dy, r = separation(x, i, j)
-        if r >= distance or r <= 0.0:
-            continue
-        nx, ny = dx / r, dy / r
-        approach = (velocity[j, 0] - velocity[i, 0]) * nx + \
-            (velocity[j, 1] - velocity[i, 1]) * ny
-        if approach >= 0.0:
-            continue
-        both = moving[i] and moving[j]
-        share_i = 0.5 if both else (1.0 if moving[i] else 0.0)
-        share_j = 0.5 if both else (1.0 if moving[j] else 0.0)
-        impulse = (1.0 + restitution) * approach
-        du[i, 0] += share_i * impulse * nx
-        du[i, 1] += share_i * impulse * ny
-        du[j, 0] -= share_j * impulse * nx
-        du[j, 1] -= share_j * impulse * ny
-        if not moving[i]:
-            reaction[i, 0] += share_j * impulse * nx
-            reaction[i, 1] += share_j * impulse * ny
-        if not moving[j]:
-            reaction[j, 0] -= share_i * impulse * nx
-            reaction[j, 1] -= share_i * impulse * ny
+    for i in range(start.shape[0] - 1):
+        for k in range(start[i], start[i + 1]):
+            j = b[k]
+            if not (moving[i] or moving[j]):
+                continue
+            dx, dy, r = separation(x, i, j)
+            if r >= distance or r <= 0.0:
+                continue
+            nx, ny = dx / r, dy / r
+            approach = (velocity[j, 0] - velocity[i, 0]) * nx + \
+                (velocity[j, 1] - velocity[i, 1]) * ny
+            if approach >= 0.0:
+                continue
+            both = moving[i] and moving[j]
+            share_i = 0.5 if both else (1.0 if moving[i] else 0.0)
+            share_j = 0.5 if both else (1.0 if moving[j] else 0.0)
+            impulse = (1.0 + restitution) * approach
+            du[i, 0] += share_i * impulse * nx
+            du[i, 1] += share_i * impulse * ny
+            du[j, 0] -= share_j * impulse * nx
+            du[j, 1] -= share_j * impulse * ny
+            if not moving[i]:
+                reaction[i, 0] += share_j * impulse * nx
+                reaction[i, 1] += share_j * impulse * ny
+            if not moving[j]:
+                reaction[j, 0] -= share_i * impulse * nx
+                reaction[j, 1] -= share_i * impulse * ny
     return du, reaction

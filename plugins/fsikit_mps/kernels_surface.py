@@ -5,7 +5,7 @@
 
 Typical use::
 
-    gradient = concentration_gradient(a, b, x, re_n, n0)
+    gradient = concentration_gradient(start, b, x, re_n, n0)
 """
 
 from __future__ import annotations
@@ -20,53 +20,55 @@ jit = numba.njit(cache=True, error_model="numpy")
 
 
 @jit
-def concentration_gradient(a, b, x, re, n0):
+def concentration_gradient(start, b, x, re, n0):
     """(N, 2) [1/m]: ``d/n0 sum_j (r_j - r_i) w / r^2`` over the pairs within ``re``
     [m] at positions ``x`` [m]."""
     n = x.shape[0]
     out = np.zeros((n, 2))
     g0 = DIMENSIONS / n0
-    for k in range(a.shape[0]):
-        i, j = a[k], b[k]
-        dx = x[j, 0] - x[i, 0]
-        dy = x[j, 1] - x[i, 1]
-        r2 = dx * dx + dy * dy
-        r = np.sqrt(r2)
-        if r < re:
-            c = g0 * pair_weight(r, re) / r2
-            out[i, 0] += c * dx
-            out[i, 1] += c * dy
-            out[j, 0] -= c * dx
-            out[j, 1] -= c * dy
+    for i in range(start.shape[0] - 1):
+        for k in range(start[i], start[i + 1]):
+            j = b[k]
+            dx = x[j, 0] - x[i, 0]
+            dy = x[j, 1] - x[i, 1]
+            r2 = dx * dx + dy * dy
+            r = np.sqrt(r2)
+            if r < re:
+                c = g0 * pair_weight(r, re) / r2
+                out[i, 0] += c * dx
+                out[i, 1] += c * dy
+                out[j, 0] -= c * dx
+                out[j, 1] -= c * dy
     return out
 
 
 @jit
-def mirror_gradient(a, b, x, felt, surface, mirrored, normal, h, re, n0):
+def mirror_gradient(start, b, x, felt, surface, mirrored, normal, h, re, n0):
     """The twin of :func:`fsikit_mps.surface.mirror_gradient` at positions ``x`` [m]:
     (N, 2) [Pa/m] over the mirror ghosts of the ``surface`` particles."""
     n = x.shape[0]
     out = np.zeros((n, 2))
     g0 = DIMENSIONS / n0
     tiny = 1e-9 * max(h, 1e-300)
-    for k in range(a.shape[0]):
-        for side in range(2):
-            i, j = (a[k], b[k]) if side == 0 else (b[k], a[k])
-            if not (surface[i] and mirrored[j]):
-                continue
-            dx = x[j, 0] - x[i, 0]
-            dy = x[j, 1] - x[i, 1]
-            s = dx * normal[i, 0] + dy * normal[i, 1]
-            if s >= h - tiny:
-                continue
-            gx = dx + 2.0 * (h - s) * normal[i, 0]
-            gy = dy + 2.0 * (h - s) * normal[i, 1]
-            r2 = gx * gx + gy * gy
-            r = np.sqrt(r2)
-            if r < re:
-                c = g0 * (-felt[j] - felt[i]) * pair_weight(r, re) / r2
-                out[i, 0] += c * gx
-                out[i, 1] += c * gy
+    for p in range(start.shape[0] - 1):
+        for k in range(start[p], start[p + 1]):
+            for side in range(2):
+                i, j = (p, b[k]) if side == 0 else (b[k], p)
+                if not (surface[i] and mirrored[j]):
+                    continue
+                dx = x[j, 0] - x[i, 0]
+                dy = x[j, 1] - x[i, 1]
+                s = dx * normal[i, 0] + dy * normal[i, 1]
+                if s >= h - tiny:
+                    continue
+                gx = dx + 2.0 * (h - s) * normal[i, 0]
+                gy = dy + 2.0 * (h - s) * normal[i, 1]
+                r2 = gx * gx + gy * gy
+                r = np.sqrt(r2)
+                if r < re:
+                    c = g0 * (-felt[j] - felt[i]) * pair_weight(r, re) / r2
+                    out[i, 0] += c * gx
+                    out[i, 1] += c * gy
     if h > 0 and 2.0 * h < re:
         c = g0 * pair_weight(2.0 * h, re) / (4.0 * h * h)
         for i in range(n):
@@ -77,39 +79,41 @@ def mirror_gradient(a, b, x, felt, surface, mirrored, normal, h, re, n0):
 
 
 @jit
-def pressure_direction(a, b, x, felt, pressure_particle, re):
+def pressure_direction(start, b, x, felt, pressure_particle, re):
     """The twin of :func:`fsikit_mps.surface.pressure_direction` at positions ``x``,
     over the pairs of ``pressure_particle`` s."""
     n = x.shape[0]
     out = np.zeros((n, 2))
-    for k in range(a.shape[0]):
-        i, j = a[k], b[k]
-        if not (pressure_particle[i] and pressure_particle[j]):
-            continue
-        dx = x[j, 0] - x[i, 0]
-        dy = x[j, 1] - x[i, 1]
-        r2 = dx * dx + dy * dy
-        r = np.sqrt(r2)
-        if r < re:
-            c = (felt[j] - felt[i]) * pair_weight(r, re) / r2
-            out[i, 0] += c * dx
-            out[i, 1] += c * dy
-            out[j, 0] += c * dx
-            out[j, 1] += c * dy
+    for i in range(start.shape[0] - 1):
+        for k in range(start[i], start[i + 1]):
+            j = b[k]
+            if not (pressure_particle[i] and pressure_particle[j]):
+                continue
+            dx = x[j, 0] - x[i, 0]
+            dy = x[j, 1] - x[i, 1]
+            r2 = dx * dx + dy * dy
+            r = np.sqrt(r2)
+            if r < re:
+                c = (felt[j] - felt[i]) * pair_weight(r, re) / r2
+                out[i, 0] += c * dx
+                out[i, 1] += c * dy
+                out[j, 0] += c * dx
+                out[j, 1] += c * dy
     return out
 
 
 @jit
-def surface_vicinity(a, b, x, surface, re):
+def surface_vicinity(start, b, x, surface, re):
     """The twin of :func:`fsikit_mps.shifting.surface_vicinity` at positions ``x``."""
     near = surface.copy()
-    for k in range(a.shape[0]):
-        i, j = a[k], b[k]
-        if surface[i] == surface[j]:
-            continue
-        dx = x[j, 0] - x[i, 0]
-        dy = x[j, 1] - x[i, 1]
-        if dx * dx + dy * dy < re * re:
-            near[i] = True
-            near[j] = True
+    for i in range(start.shape[0] - 1):
+        for k in range(start[i], start[i + 1]):
+            j = b[k]
+            if surface[i] == surface[j]:
+                continue
+            dx = x[j, 0] - x[i, 0]
+            dy = x[j, 1] - x[i, 1]
+            if dx * dx + dy * dy < re * re:
+                near[i] = True
+                near[j] = True
     return near

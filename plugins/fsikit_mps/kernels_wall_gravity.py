@@ -5,7 +5,7 @@ unordered pairs ``a, b``. Tested against the NumPy reference in
 
 Typical use::
 
-    div += gravity_divergence_shift(a, b, x, fluid, boundary, density_only,
+    div += gravity_divergence_shift(start, b, x, fluid, boundary, density_only,
                                     pressure_particle, g, dt, re_n, n0, re_lap, n0_lap,
                                     lam)
 """
@@ -22,32 +22,33 @@ jit = numba.njit(cache=True, error_model="numpy")
 
 
 @jit
-def gravity_divergence_shift(a, b, x, fluid, boundary, density_only, pressure_particle,
+def gravity_divergence_shift(start, b, x, fluid, boundary, density_only, pressure_particle,
                              g, dt, re_n, n0, re_lap, n0_lap, lam):
     """(N,) [1/s]: the divergence shift of the reference (same arguments)."""
     shift = np.zeros(x.shape[0])
     c_lap = 2.0 * DIMENSIONS / (lam * n0_lap)
     c_div = DIMENSIONS / n0
-    for k in range(a.shape[0]):
-        i, j = a[k], b[k]
-        special_i = boundary[i] or density_only[i]
-        special_j = boundary[j] or density_only[j]
-        if not (special_i or special_j):
-            continue
-        dx, dy, r = separation(x, i, j)                 # r_j - r_i
-        if r <= 0.0:
-            continue
-        if r < re_lap:
-            w = c_lap * pair_weight(r, re_lap) * dt
-            g_r = g[0] * dx + g[1] * dy                 # g . (r_j - r_i)
-            if pressure_particle[i] and density_only[j]:       # d = j seen from i
-                shift[i] -= w * g_r
-            if pressure_particle[j] and density_only[i]:       # d = i seen from j
-                shift[j] += w * g_r
-        if r < re_n and ((fluid[i] and boundary[j]) or (boundary[i] and fluid[j])):
-            chi = 1.0 if fluid[j] else -1.0              # chi_j - chi_i
-            flux = c_div * dt * chi * (g[0] * dx + g[1] * dy) \
-                * pair_weight(r, re_n) / (r * r)
-            shift[i] -= flux
-            shift[j] -= flux
+    for i in range(start.shape[0] - 1):
+        for k in range(start[i], start[i + 1]):
+            j = b[k]
+            special_i = boundary[i] or density_only[i]
+            special_j = boundary[j] or density_only[j]
+            if not (special_i or special_j):
+                continue
+            dx, dy, r = separation(x, i, j)                 # r_j - r_i
+            if r <= 0.0:
+                continue
+            if r < re_lap:
+                w = c_lap * pair_weight(r, re_lap) * dt
+                g_r = g[0] * dx + g[1] * dy                 # g . (r_j - r_i)
+                if pressure_particle[i] and density_only[j]:       # d = j seen from i
+                    shift[i] -= w * g_r
+                if pressure_particle[j] and density_only[i]:       # d = i seen from j
+                    shift[j] += w * g_r
+            if r < re_n and ((fluid[i] and boundary[j]) or (boundary[i] and fluid[j])):
+                chi = 1.0 if fluid[j] else -1.0              # chi_j - chi_i
+                flux = c_div * dt * chi * (g[0] * dx + g[1] * dy) \
+                    * pair_weight(r, re_n) / (r * r)
+                shift[i] -= flux
+                shift[j] -= flux
     return shift

@@ -6,6 +6,7 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from fsikit.particles import PairList
 from fsikit_mps import kernels_numba as fused
 from fsikit_mps.collision import collide, collide_passes, collide_with_reaction
 
@@ -67,8 +68,9 @@ def test_first_pass_is_the_single_collision_and_numba_agrees():
     want = one_pass(a, b, moving)(x, u)
     for got, expected in zip(collide_passes(one_pass(a, b, moving), x, u, DT, 1), want):
         assert np.allclose(got, expected)
-    fast = collide_passes(lambda xc, uc: fused.collisions(a, b, xc, uc, moving, DISTANCE,
-                                                          0.2), x, u, DT, 4)
+    rows = PairList.from_pairs(a, b, np.inf, x)
+    fast = collide_passes(lambda xc, uc: fused.collisions(rows.start, rows.b, xc, uc, moving,
+                                                          DISTANCE, 0.2), x, u, DT, 4)
     for got, expected in zip(fast, collide_passes(one_pass(a, b, moving), x, u, DT, 4)):
         assert np.allclose(got, expected, atol=1e-12)    # velocity changes and reaction
 

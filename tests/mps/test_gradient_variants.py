@@ -112,7 +112,7 @@ def test_numba_variant_equals_numpy_reference(x, seed, form, mode):
     pa, pb = gradient_pair_terms(a, b, rij, dist, phi, ref, RE_N, N0, symmetric, matrices)
     pa, pb = -pa / rho, -pb / rho
     fast = build_pairs(x, 3.4 * L0)
-    accel = variant_pressure_terms(fast.a, fast.b, x, phi, pressure_particle, RE_N, N0,
+    accel = variant_pressure_terms(fast.start, fast.b, x, phi, pressure_particle, RE_N, N0,
                                    rho, mode == "min", symmetric, corrected, FLOOR)
     want = scatter(a, b, pa, pb, count)
     scale = max(np.abs(want).max(initial=0.0), 1.0)

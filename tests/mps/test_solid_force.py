@@ -40,10 +40,10 @@ def sample(x, seed, linear=None):
 @given(jittered_sets(half_width=5, jitter=0.45, spacing=L0), st.integers(0, 2**32 - 1))
 def test_numba_face_pressure_equals_numpy_reference(x, seed):
     pairs, pressure, accel, fluid, face, area = sample(x, seed)
-    args = (pairs.a, pairs.b, x, pressure, accel, fluid, face, area, RE, 1000.0)
-    want = face_pressure(*args)
-    np.testing.assert_allclose(kernels_face.face_pressure(*args), want, rtol=1e-12,
-                               atol=1e-9)
+    args = (x, pressure, accel, fluid, face, area, RE, 1000.0)
+    want = face_pressure(pairs.a, pairs.b, *args)
+    np.testing.assert_allclose(kernels_face.face_pressure(pairs.start, pairs.b, *args),
+                               want, rtol=1e-12, atol=1e-9)
     assert np.all(want[~area.any(axis=1)] == 0.0)
 
 
@@ -91,6 +91,6 @@ def test_a_face_does_not_sample_the_fluid_behind_it():
     wet = wetted_faces(pairs.a, pairs.b, x, fluid, face, area, RE)
     assert got[-2] == pytest.approx(1e3) and wet[-2]
     assert got[-1] == 0.0 and not wet[-1]
-    numba_got = kernels_face.face_pressure(pairs.a, pairs.b, x, pressure, np.zeros_like(x),
+    numba_got = kernels_face.face_pressure(pairs.start, pairs.b, x, pressure, np.zeros_like(x),
                                            fluid, face, area, RE, 1000.0)
     np.testing.assert_array_equal(numba_got, got)

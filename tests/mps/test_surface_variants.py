@@ -75,7 +75,7 @@ def test_shifting_leaves_the_surface_vicinity_of_a_half_plane_in_place(angle):
 @given(jittered_sets(half_width=5, jitter=0.4, spacing=L0))
 def test_numba_concentration_gradient_equals_the_reference(x):
     pairs = PairList.build(x, RE_LAP)
-    got = kernels_surface.concentration_gradient(pairs.a, pairs.b, x, RE_N, N0)
+    got = kernels_surface.concentration_gradient(pairs.start, pairs.b, x, RE_N, N0)
     want = gradient_of(x)
     np.testing.assert_allclose(got, want, rtol=1e-11, atol=1e-11 * np.abs(want).max())
 
@@ -180,7 +180,7 @@ def test_numba_surface_vicinity_equals_the_reference(x, seed):
     pairs = PairList.build(x, RE_LAP)
     _, dist = pairs.geometry(x)
     want = surface_vicinity(pairs.a, pairs.b, dist, surface, RE_N)
-    got = kernels_surface.surface_vicinity(pairs.a, pairs.b, x, surface, RE_N)
+    got = kernels_surface.surface_vicinity(pairs.start, pairs.b, x, surface, RE_N)
     np.testing.assert_array_equal(got, want)
     assert want[surface].all()
 

@@ -9,6 +9,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial import cKDTree
 
+from fsikit.particles import PairList
 from fsikit_mps import ppe
 from fsikit_mps.kernels import lattice_constants
 from fsikit_mps.operators import divergence
@@ -97,7 +98,8 @@ def test_numba_twin_equals_the_reference(seed):
     g = rng.normal(size=2) * 9.81
     n0, _ = lattice_constants(RE_N, L0)
     n0_lap, lam = lattice_constants(RE_LAP, L0)
-    args = (a, b, x, fluid, wall, dummy, ~dummy, g, DT, RE_N, n0, RE_LAP, n0_lap, lam)
-    reference = gravity_divergence_shift(*args)
-    fused = kernels_wall_gravity.gravity_divergence_shift(*args)
+    args = (x, fluid, wall, dummy, ~dummy, g, DT, RE_N, n0, RE_LAP, n0_lap, lam)
+    reference = gravity_divergence_shift(a, b, *args)
+    rows = PairList.from_pairs(a, b, RE_LAP * 1.2, x)
+    fused = kernels_wall_gravity.gravity_divergence_shift(rows.start, rows.b, *args)
     assert np.allclose(fused, reference, rtol=1e-10, atol=1e-12 * np.abs(reference).max())

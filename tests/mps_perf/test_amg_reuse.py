@@ -22,11 +22,11 @@ def system_at(x):
     n0, _ = lattice_constants(re_n, L0)
     n0_lap, lam = lattice_constants(re_lap, L0)
     pairs = build_pairs(x, re_lap)
-    n, _ = density_and_divergence(pairs.a, pairs.b, x, np.zeros_like(x),
+    n, _ = density_and_divergence(pairs.start, pairs.b, x, np.zeros_like(x),
                                   np.ones(len(x), bool), re_n, n0, False)
     unknown = n >= 0.97 * n0
     source = 1e9 * (n - n0) / n0 + 1e3
-    return assemble_csr(pairs.a, pairs.b, x, unknown, np.ones(len(x), bool), source, 0.0,
+    return assemble_csr(pairs.start, pairs.b, x, unknown, np.ones(len(x), bool), source, 0.0,
                         re_lap, n0_lap, lam)
 
 

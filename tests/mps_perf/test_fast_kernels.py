@@ -62,7 +62,7 @@ def test_explicit_terms_equal_reference(s):
     count, mass, nu = len(s.x), 0.1, 1e-3
     fast = build_pairs(s.x, RE_LAP + 0.3 * L0)
     density, accel, force = fused.explicit_terms(
-        fast.a, fast.b, s.x, s.u, s.pressure_particle, s.fluid, s.solid, RE_N, RE_LAP,
+        fast.start, fast.b, s.x, s.u, s.pressure_particle, s.fluid, s.solid, RE_N, RE_LAP,
         nu * 4.0 / (LAM * N0_LAP), mass)
     close(density, number_density(a, b, dist, RE_N, count))
     pp = s.pressure_particle[a] & s.pressure_particle[b]
@@ -76,12 +76,12 @@ def test_explicit_terms_equal_reference(s):
 def test_density_and_divergence_equal_reference(s):
     a, b, rij, dist = reference_pairs(s.x)
     fast = build_pairs(s.x, RE_LAP + 0.3 * L0)
-    density, div = fused.density_and_divergence(fast.a, fast.b, s.x, s.u,
+    density, div = fused.density_and_divergence(fast.start, fast.b, s.x, s.u,
                                                 s.pressure_particle, RE_N, N0, True)
     pp = s.pressure_particle[a] & s.pressure_particle[b]
     close(density, number_density(a, b, dist, RE_N, len(s.x)))
     close(div, divergence(a[pp], b[pp], rij[pp], dist[pp], s.u, RE_N, N0, len(s.x)))
-    _, none = fused.density_and_divergence(fast.a, fast.b, s.x, s.u, s.pressure_particle,
+    _, none = fused.density_and_divergence(fast.start, fast.b, s.x, s.u, s.pressure_particle,
                                            RE_N, N0, False)
     assert not none.any()
 
@@ -99,7 +99,7 @@ def test_csr_assembly_equals_reference(s, diagonal):
     want = ppe.assemble(a[pp], b[pp], dist[pp], unknown, s.pressure_particle, source,
                         kappa, RE_LAP, N0_LAP, LAM)
     fast = build_pairs(s.x, RE_LAP + 0.3 * L0)
-    got = fused.assemble_csr(fast.a, fast.b, s.x, unknown, s.pressure_particle, source,
+    got = fused.assemble_csr(fast.start, fast.b, s.x, unknown, s.pressure_particle, source,
                              kappa, RE_LAP, N0_LAP, LAM)
     np.testing.assert_array_equal(got.unknown, want.unknown)
     np.testing.assert_array_equal(got.rhs, want.rhs)
@@ -107,7 +107,7 @@ def test_csr_assembly_equals_reference(s, diagonal):
     got.matrix.sort_indices()
     assert got.matrix.nnz == want.matrix.nnz
     close(got.matrix.toarray(), want.matrix.toarray())
-    fresh = fused.assemble_csr(fast.a, fast.b, s.x, unknown, s.pressure_particle, source,
+    fresh = fused.assemble_csr(fast.start, fast.b, s.x, unknown, s.pressure_particle, source,
                                kappa, RE_LAP, N0_LAP, LAM).matrix
     np.testing.assert_array_equal(fresh.indices, got.matrix.indices)  # rows came sorted
 
@@ -118,7 +118,7 @@ def test_collisions_equal_reference(s, restitution):
     a, b, rij, dist = reference_pairs(s.x)
     want = collide_with_reaction(a, b, rij, dist, s.u, s.fluid, 0.8 * L0, restitution)
     fast = build_pairs(s.x, RE_LAP + 0.3 * L0)
-    got = fused.collisions(fast.a, fast.b, s.x, s.u, s.fluid, 0.8 * L0, restitution)
+    got = fused.collisions(fast.start, fast.b, s.x, s.u, s.fluid, 0.8 * L0, restitution)
     close(got[0], want[0])                # velocity changes
     close(got[1], want[1])                # reaction on walls and solid particles
 
