@@ -105,6 +105,14 @@ def residual(indptr, indices, data, x, b):
 
 
 @jit
+def cg_update(x, r, d, q, alpha):
+    """``x += alpha d`` and ``r -= alpha q``, in place (a CG step without temporaries)."""
+    for i in range(x.shape[0]):
+        x[i] += alpha * d[i]
+        r[i] -= alpha * q[i]
+
+
+@jit
 def jacobi_smoothed(indptr, indices, data, scale, t_indptr, t_indices, t_data):
     """``T - diag(scale) (A T)`` in place on the CSR arrays of ``A T`` (the Jacobi-smoothed
     prolongator), ``T`` given by its CSR arrays, whose entries ``A T`` has at the same

@@ -315,17 +315,14 @@ def conjugate_gradients(A: sp.csr_matrix, b: np.ndarray, precondition, tolerance
     target = tolerance * np.sqrt(_dot(b, b))
     if target == 0.0:
         return np.zeros_like(b), 0
-    z = precondition(r)
-    d = z.copy()
-    scaled = np.empty_like(b)          # of alpha d and alpha q (memory: no temporaries)
-    rz = _dot(r, z)
+    d = precondition(r)               # the first direction is z = M r itself
+    rz = _dot(r, d)
     iterations = 0
     residual = np.sqrt(_dot(r, r))
     while residual > target and iterations < max_iterations:
         q = A @ d
-        alpha = rz / _dot(d, q)
-        x += np.multiply(alpha, d, out=scaled)
-        r -= np.multiply(alpha, q, out=scaled)
+        mg.cg_update(x, r, d, q, rz / _dot(d, q))
+        del q                         # memory: at most one of q, z is held
         residual = np.sqrt(_dot(r, r))
         iterations += 1
         if residual <= target:
@@ -334,6 +331,7 @@ def conjugate_gradients(A: sp.csr_matrix, b: np.ndarray, precondition, tolerance
         rz, previous = _dot(r, z), rz
         d *= rz / previous
         d += z
+        del z
     if residual > 1e3 * target:
         raise ArithmeticError(f"PPE solver 'amg' (reused hierarchy) stopped after "
                               f"{iterations} iterations at relative residual "
