@@ -95,10 +95,10 @@ def build_pairs(position: np.ndarray, radius: float) -> PairList:
     over far more cells than there are particles go to ``PairList.build`` instead, whose
     pairs are then sorted and cast the same way (the order and dtype hold either way).
     """
-    position = np.ascontiguousarray(position, dtype=float)
     if len(position) >= 2**32:
         raise ValueError(f"{len(position)} particles: the pair list's uint32 indices "
                          "hold fewer than 2^32")
+    position = np.ascontiguousarray(position, dtype=float)
     if len(position) < 2:
         empty = np.zeros(0, dtype=np.int64)
         return PairList.from_pairs(empty, empty, radius, position.copy(), np.uint32)

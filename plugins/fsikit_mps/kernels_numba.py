@@ -28,7 +28,7 @@ import scipy.sparse as sp
 
 from fsikit_mps.kernels_weight import pair_weight, separation
 from fsikit_mps.operators import DIMENSIONS
-from fsikit_mps.ppe import PPESystem, release_free_heap
+from fsikit_mps.ppe import PPESystem
 
 jit = numba.njit(cache=True, error_model="numpy")
 BEYOND = 1.0 + 1e-12      # r^2 above BEYOND re^2 means r > re, whatever the rounding
@@ -181,7 +181,6 @@ def assemble_csr(start: np.ndarray, b: np.ndarray, x: np.ndarray, unknown: np.nd
     if len(x) + 2 * len(b) >= 2**31:
         raise ValueError(f"PPE assembly: {len(x)} particles and {len(b)} pairs may give "
                          "more than 2^31 - 1 matrix entries (int32 CSR indices)")
-    release_free_heap(12 * (len(x) + 2 * len(b)))    # at most this many matrix bytes
     coefficient = 2.0 * DIMENSIONS / (lam * n0)
     kappa = np.ascontiguousarray(np.atleast_1d(kappa), float)
     indptr, indices, data, rows = _csr(start, b, x, unknown, pressure_particle, kappa, re,

@@ -20,7 +20,6 @@ Typical use::
 
 from __future__ import annotations
 
-import ctypes
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -73,35 +72,6 @@ def assemble(a: np.ndarray, b: np.ndarray, dist: np.ndarray, unknown: np.ndarray
          (np.concatenate([np.arange(k), ra, rb]), np.concatenate([np.arange(k), rb, ra]))),
         shape=(k, k)).tocsr()
     return PPESystem(matrix=matrix, rhs=source[rows], unknown=rows)
-
-
-# glibc's largest mmap threshold on 64-bit systems [bytes]: an array above it always gets
-# fresh pages of its own (and hands them back when freed), one below it may reuse memory
-# the allocator keeps
-MMAP_THRESHOLD_MAX = 32 * 2**20
-
-
-def release_free_heap(incoming: int) -> None:
-    """Hand the C heap's free pages back to the system before ``incoming`` [bytes] of
-    new arrays are allocated, when those are larger than :data:`MMAP_THRESHOLD_MAX`
-    (glibc ``malloc_trim(0)``; nothing on other C libraries).
-
-    The step frees dozens of (N,) arrays that glibc keeps as free heap memory (up to twice
-    its mmap threshold, which grows with the largest array freed); the PPE matrix, too
-    large to reuse that memory, then comes on top of it: at 336k particles, 35-40 MiB of
-    the peak were such free pages."""
-    if incoming <= MMAP_THRESHOLD_MAX:
-        return
-    trim = getattr(_libc(), "malloc_trim", None)
-    if trim is not None:
-        trim(0)
-
-
-def _libc():
-    try:
-        return ctypes.CDLL(None)
-    except OSError:
-        return None
 
 
 @contextmanager

@@ -4,6 +4,7 @@ round-off on random particle sets with random particle kinds (issue 8)."""
 from dataclasses import dataclass
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -131,3 +132,12 @@ def test_add_scaled_equals_the_masked_update(s, dt, offset):
     got = s.x.copy()
     fused.add_scaled(got, s.fluid, dt, s.u, np.array([0.0, offset]))
     np.testing.assert_array_equal(got, want)
+
+
+def test_assembly_beyond_int32_csr_indices_is_a_clear_error():
+    x = np.zeros((4, 2))
+    many = np.broadcast_to(np.uint32(1), (2**30,))          # a view: no memory
+    start = np.array([0, 2**30, 2**30, 2**30, 2**30])
+    with pytest.raises(ValueError, match="2\\^31 - 1 matrix entries"):
+        fused.assemble_csr(start, many, x, np.ones(4, bool), np.ones(4, bool), np.zeros(4),
+                           0.0, RE_LAP, N0_LAP, LAM)

@@ -1,6 +1,6 @@
 """The neighbour search of the particle layer: the numba cell list finds the cKDTree's
-pairs, sorted; the Verlet skin; explicit invalidation when particles are added or
-retired (issue 15)."""
+pairs, sorted; the list by rows (one index per pair and row offsets); the Verlet skin;
+explicit invalidation when particles are added or retired (issue 15)."""
 
 import numpy as np
 import pytest
@@ -25,6 +25,44 @@ def test_cell_list_finds_the_tree_pairs_in_sorted_order(x, radius):
     assert len(fast.a) == len(tree.a)
     key = fast.a.astype(np.int64) * len(x) + fast.b
     assert (np.diff(key) > 0).all() and (fast.a < fast.b).all()
+
+
+def assert_rows(pairs, count):
+    """The row layout of a PairList over ``count`` particles: offsets from 0 to M, the
+    pairs of row i are (i, b[k]) with b[k] > i ascending, and ``a`` repeats the rows."""
+    start = pairs.start
+    assert start.shape == (count + 1,) and start[0] == 0 and start[-1] == len(pairs.b)
+    assert (np.diff(start) >= 0).all()
+    rows = np.repeat(np.arange(count), np.diff(start))
+    np.testing.assert_array_equal(pairs.a, rows)
+    assert pairs.a.dtype == pairs.b.dtype
+    key = rows * count + pairs.b.astype(np.int64)
+    assert (np.diff(key) > 0).all() and (rows < pairs.b).all()
+
+
+@SETTINGS
+@given(jittered_sets(half_width=6, jitter=0.5, spacing=L0), st.floats(1.0, 4.0),
+       st.integers(0, 2**32 - 1))
+def test_the_list_is_stored_by_rows_whatever_order_the_pairs_come_in(x, radius, seed):
+    """Consistency test of the layout: the cell list, the tree and a shuffled copy of the
+    tree's pairs give the same rows."""
+    fast = build_pairs(x, radius * L0)
+    tree = PairList.build(x, radius * L0)
+    assert_rows(fast, len(x))
+    assert_rows(tree, len(x))
+    assert fast.b.dtype == np.uint32 and tree.b.dtype == np.int64
+    np.testing.assert_array_equal(fast.start, tree.start)
+    np.testing.assert_array_equal(fast.b, tree.b)
+    order = np.random.default_rng(seed).permutation(len(tree.b))
+    shuffled = PairList.from_pairs(tree.a[order], tree.b[order], tree.radius, tree.origin)
+    np.testing.assert_array_equal(shuffled.start, tree.start)
+    np.testing.assert_array_equal(shuffled.b, tree.b)
+
+
+def test_too_many_particles_for_uint32_indices_is_a_clear_error():
+    huge = np.broadcast_to(np.zeros(2), (2**32, 2))          # a view: no memory
+    with pytest.raises(ValueError, match="2\\^32"):
+        build_pairs(huge, 0.1)
 
 
 def test_cell_list_rejects_non_finite_and_handles_scattered_particles():
