@@ -87,11 +87,10 @@ def variant_pressure_terms(start, b, x, phi, pressure_particle, re_n, n0, rho, u
     ref = _reference(start, b, x, phi, pressure_particle, re_n, use_minimum)
     if corrected:
         c = _corrections(start, b, x, pressure_particle, re_n, n0, floor)
-    else:
-        c = np.zeros((n, 2, 2))
-        for p in range(n):
-            c[p, 0, 0] = 1.0
-            c[p, 1, 1] = 1.0
+    else:                  # one identity for every particle (memory: not (N, 2, 2))
+        c = np.zeros((1, 2, 2))
+        c[0, 0, 0] = 1.0
+        c[0, 1, 1] = 1.0
     accel = np.zeros((n, 2))
     g0 = DIMENSIONS / (n0 * rho)
     for i in range(start.shape[0] - 1):
@@ -109,10 +108,12 @@ def variant_pressure_terms(start, b, x, phi, pressure_particle, re_n, n0, rho, u
             else:
                 on_i = -(phi[j] - ref[i]) * g
                 on_j = (phi[i] - ref[j]) * g
-            ix = on_i * (c[i, 0, 0] * dx + c[i, 0, 1] * dy)
-            iy = on_i * (c[i, 1, 0] * dx + c[i, 1, 1] * dy)
-            jx = on_j * (c[j, 0, 0] * dx + c[j, 0, 1] * dy)
-            jy = on_j * (c[j, 1, 0] * dx + c[j, 1, 1] * dy)
+            ci = i if corrected else 0
+            cj = j if corrected else 0
+            ix = on_i * (c[ci, 0, 0] * dx + c[ci, 0, 1] * dy)
+            iy = on_i * (c[ci, 1, 0] * dx + c[ci, 1, 1] * dy)
+            jx = on_j * (c[cj, 0, 0] * dx + c[cj, 0, 1] * dy)
+            jy = on_j * (c[cj, 1, 0] * dx + c[cj, 1, 1] * dy)
             accel[i, 0] += ix
             accel[i, 1] += iy
             accel[j, 0] += jx
