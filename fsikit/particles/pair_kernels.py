@@ -1,10 +1,11 @@
 """Pair geometry for compiled pair loops, shared by every particle method's numba
 kernels (numba inlines these, so a kernel calls them at no cost).
 
-Typical use, inside an ``@numba.njit`` loop over the pairs ``a, b`` of a pair list::
+Typical use, inside an ``@numba.njit`` loop over the pairs of a pair list (by rows:
+``for i ...: for k in range(start[i], start[i + 1]): j = b[k]``, or over ``a[k], b[k]``)::
 
-    dx, dy, r2 = pair_offset(x, a[k], b[k])          # r_b - r_a [m], its square [m^2]
-    dx, dy, r2, r = pair_within(x, a[k], b[k], 2 * h)   # r = 0: beyond 2h, or coincident
+    dx, dy, r2 = pair_offset(x, i, j)                # r_j - r_i [m], its square [m^2]
+    dx, dy, r2, r = pair_within(x, i, j, 2 * h)      # r = 0: beyond 2h, or coincident
     if r == 0.0:
         continue
 """

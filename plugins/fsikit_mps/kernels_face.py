@@ -1,5 +1,5 @@
 """Fused numba twin of :func:`fsikit_mps.solid_force.face_pressure`: the fluid's pressure
-at the solid's face points, one pass over the unordered pairs ``a, b``. Tested against
+at the solid's face points, one pass over the unordered pairs by rows (``start``, ``b``). Tested against
 the NumPy reference in ``tests/mps/test_solid_force.py``.
 
 Typical use::
@@ -37,8 +37,9 @@ def face_pressure(start, b, x, pressure, accel, fluid, face, area, re, rho):
     has_face = (area[:, 0] != 0.0) | (area[:, 1] != 0.0)
     numerator = np.zeros(n)
     denominator = np.zeros(n)
-    for i in range(start.shape[0] - 1):
-        for k in range(start[i], start[i + 1]):
+    for row in range(start.shape[0] - 1):
+        i = np.uint32(row)        # unsigned: numba skips the negative-index test
+        for k in range(start[row], start[row + 1]):
             j = b[k]
             if fluid[i] and has_face[j]:
                 _add(i, j, x, pressure, accel, face, area, re, rho, numerator, denominator)

@@ -2,7 +2,7 @@ r"""Fused numba kernel of the pressure gradient and its variants (``gradient``: 
 as written is ``symmetric = corrected = False``): the fast twin of :func:`fsikit_mps.operators.gradient_pair_terms` with
 ``symmetric`` and ``correction`` (:func:`fsikit_mps.operators.correction_matrices`).
 
-Three passes over the unordered pairs ``a, b`` (``a < b``), distances computed from the
+Three passes over the unordered pairs by rows (``start``, ``b`` of a ``PairList``), distances computed from the
 positions: the reference ``phi'_i`` (neighbours' minimum), the corrective matrices
 ``C_i`` (only when corrected), then the pair terms. Tested against the NumPy reference
 in ``tests/mps/test_gradient_variants.py``.
@@ -30,8 +30,9 @@ def _reference(start, b, x, phi, pressure_particle, re_n, use_minimum):
     if not use_minimum:
         return ref
     lowest = np.full(x.shape[0], np.inf)
-    for i in range(start.shape[0] - 1):
-        for k in range(start[i], start[i + 1]):
+    for row in range(start.shape[0] - 1):
+        i = np.uint32(row)        # unsigned: numba skips the negative-index test
+        for k in range(start[row], start[row + 1]):
             j = b[k]
             if pressure_particle[i] and pressure_particle[j] and \
                     separation(x, i, j)[2] < re_n:
@@ -49,15 +50,16 @@ def _corrections(start, b, x, pressure_particle, re_n, n0, floor):
     n = x.shape[0]
     m = np.zeros((n, 3))                       # xx, xy, yy
     g0 = DIMENSIONS / n0
-    for i in range(start.shape[0] - 1):
-        for k in range(start[i], start[i + 1]):
+    for row in range(start.shape[0] - 1):
+        i = np.uint32(row)        # unsigned: numba skips the negative-index test
+        for k in range(start[row], start[row + 1]):
             j = b[k]
             if not (pressure_particle[i] and pressure_particle[j]):
                 continue
             dx, dy, r = separation(x, i, j)
             if r < re_n:
                 g = g0 * pair_weight(r, re_n) / (r * r)
-                for p in (i, np.int64(j)):   # one type: i from range, j uint32
+                for p in (i, np.uint32(j)):
                     m[p, 0] += g * dx * dx
                     m[p, 1] += g * dx * dy
                     m[p, 2] += g * dy * dy
@@ -93,8 +95,9 @@ def variant_pressure_terms(start, b, x, phi, pressure_particle, re_n, n0, rho, u
         c[0, 1, 1] = 1.0
     accel = np.zeros((n, 2))
     g0 = DIMENSIONS / (n0 * rho)
-    for i in range(start.shape[0] - 1):
-        for k in range(start[i], start[i + 1]):
+    for row in range(start.shape[0] - 1):
+        i = np.uint32(row)        # unsigned: numba skips the negative-index test
+        for k in range(start[row], start[row + 1]):
             j = b[k]
             if not (pressure_particle[i] and pressure_particle[j]):
                 continue

@@ -2,7 +2,8 @@ r"""Fused numba kernels over the pair list: the fast twins of :mod:`fsikit_mps.o
 :func:`fsikit_mps.ppe.assemble`, :func:`fsikit_mps.collision.collide` and
 :func:`fsikit_mps.solver.reaction`.
 
-Each kernel makes one (or two) passes over the unordered pairs ``a, b`` (``a < b``),
+Each kernel makes one (or two) passes over the unordered pairs by rows (``start``, ``b``
+of a :class:`fsikit.particles.PairList`: the pairs ``(i, b[k])``, ``i < b[k]``),
 computes the pair distance from the positions itself (no ``rij``/``dist`` arrays) and
 does every sum of its phase in that pass. The NumPy functions stay the reference; the
 tests in ``tests/mps_perf`` check these against them to round-off. Pairs outside a
@@ -55,8 +56,9 @@ def explicit_terms(start, b, x, u, pressure_particle, fluid, solid, re_n, re_lap
     density = np.zeros(n)
     accel = np.zeros((n, 2))
     force = np.zeros((n, 2))
-    for i in range(start.shape[0] - 1):
-        for k in range(start[i], start[i + 1]):
+    for row in range(start.shape[0] - 1):
+        i = np.uint32(row)        # unsigned: numba skips the negative-index test
+        for k in range(start[row], start[row + 1]):
             j = b[k]
             dx, dy, r = separation(x, i, j)
             if r < re_n:
@@ -84,8 +86,9 @@ def density_and_divergence(start, b, x, u, pressure_particle, re_n, n0, with_div
     density = np.zeros(n)
     divergence = np.zeros(n)
     g0 = DIMENSIONS / n0
-    for i in range(start.shape[0] - 1):
-        for k in range(start[i], start[i + 1]):
+    for row in range(start.shape[0] - 1):
+        i = np.uint32(row)        # unsigned: numba skips the negative-index test
+        for k in range(start[row], start[row + 1]):
             j = b[k]
             dx, dy, r = separation(x, i, j)
             r2 = r * r
@@ -125,8 +128,9 @@ def _csr(start, b, x, unknown, pressure_particle, kappa, re, coefficient):
     diag = np.zeros(n)
     lower = np.zeros(n, np.int32)            # per particle: unknown neighbours j < i,
     upper = np.zeros(n, np.int32)            # and j > i; then its next free slots
-    for i in range(start.shape[0] - 1):
-        for k in range(start[i], start[i + 1]):
+    for row in range(start.shape[0] - 1):
+        i = np.uint32(row)        # unsigned: numba skips the negative-index test
+        for k in range(start[row], start[row + 1]):
             j = b[k]
             if not (pressure_particle[i] and pressure_particle[j]):
                 continue
@@ -150,8 +154,9 @@ def _csr(start, b, x, unknown, pressure_particle, kappa, re, coefficient):
         upper[p] = slot + 1                  # and right of it
         indices[slot] = r
         data[slot] = diag[p] + kappa[p if kappa.shape[0] > 1 else 0]
-    for i in range(start.shape[0] - 1):
-        for k in range(start[i], start[i + 1]):
+    for row in range(start.shape[0] - 1):
+        i = np.uint32(row)        # unsigned: numba skips the negative-index test
+        for k in range(start[row], start[row + 1]):
             j = b[k]
             if not (unknown[i] and unknown[j]):
                 continue
@@ -199,8 +204,9 @@ def collisions(start, b, x, velocity, moving, distance, restitution):
     n = x.shape[0]
     du = np.zeros((n, 2))
     reaction = np.zeros((n, 2))
-    for i in range(start.shape[0] - 1):
-        for k in range(start[i], start[i + 1]):
+    for row in range(start.shape[0] - 1):
+        i = np.uint32(row)        # unsigned: numba skips the negative-index test
+        for k in range(start[row], start[row + 1]):
             j = b[k]
             if not (moving[i] or moving[j]):
                 continue

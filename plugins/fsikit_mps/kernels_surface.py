@@ -26,8 +26,9 @@ def concentration_gradient(start, b, x, re, n0):
     n = x.shape[0]
     out = np.zeros((n, 2))
     g0 = DIMENSIONS / n0
-    for i in range(start.shape[0] - 1):
-        for k in range(start[i], start[i + 1]):
+    for row in range(start.shape[0] - 1):
+        i = np.uint32(row)        # unsigned: numba skips the negative-index test
+        for k in range(start[row], start[row + 1]):
             j = b[k]
             dx = x[j, 0] - x[i, 0]
             dy = x[j, 1] - x[i, 1]
@@ -50,8 +51,9 @@ def mirror_gradient(start, b, x, felt, surface, mirrored, normal, h, re, n0):
     out = np.zeros((n, 2))
     g0 = DIMENSIONS / n0
     tiny = 1e-9 * max(h, 1e-300)
-    for p in range(start.shape[0] - 1):
-        for k in range(start[p], start[p + 1]):
+    for row in range(start.shape[0] - 1):
+        p = np.uint32(row)        # unsigned: numba skips the negative-index test
+        for k in range(start[row], start[row + 1]):
             for side in range(2):
                 i, j = (p, b[k]) if side == 0 else (b[k], p)
                 if not (surface[i] and mirrored[j]):
@@ -84,8 +86,9 @@ def pressure_direction(start, b, x, felt, pressure_particle, re):
     over the pairs of ``pressure_particle`` s."""
     n = x.shape[0]
     out = np.zeros((n, 2))
-    for i in range(start.shape[0] - 1):
-        for k in range(start[i], start[i + 1]):
+    for row in range(start.shape[0] - 1):
+        i = np.uint32(row)        # unsigned: numba skips the negative-index test
+        for k in range(start[row], start[row + 1]):
             j = b[k]
             if not (pressure_particle[i] and pressure_particle[j]):
                 continue
@@ -106,8 +109,9 @@ def pressure_direction(start, b, x, felt, pressure_particle, re):
 def surface_vicinity(start, b, x, surface, re):
     """The twin of :func:`fsikit_mps.shifting.surface_vicinity` at positions ``x``."""
     near = surface.copy()
-    for i in range(start.shape[0] - 1):
-        for k in range(start[i], start[i + 1]):
+    for row in range(start.shape[0] - 1):
+        i = np.uint32(row)        # unsigned: numba skips the negative-index test
+        for k in range(start[row], start[row + 1]):
             j = b[k]
             if surface[i] == surface[j]:
                 continue

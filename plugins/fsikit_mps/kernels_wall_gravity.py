@@ -1,6 +1,6 @@
 """Fused numba twin of :func:`fsikit_mps.wall_gravity.gravity_divergence_shift`: the
 walls' hydrostatic Neumann condition as a shift of the divergence, one pass over the
-unordered pairs ``a, b``. Tested against the NumPy reference in
+unordered pairs by rows (``start``, ``b``). Tested against the NumPy reference in
 ``tests/mps/test_wall_gravity.py``.
 
 Typical use::
@@ -28,8 +28,9 @@ def gravity_divergence_shift(start, b, x, fluid, boundary, density_only, pressur
     shift = np.zeros(x.shape[0])
     c_lap = 2.0 * DIMENSIONS / (lam * n0_lap)
     c_div = DIMENSIONS / n0
-    for i in range(start.shape[0] - 1):
-        for k in range(start[i], start[i + 1]):
+    for row in range(start.shape[0] - 1):
+        i = np.uint32(row)        # unsigned: numba skips the negative-index test
+        for k in range(start[row], start[row + 1]):
             j = b[k]
             special_i = boundary[i] or density_only[i]
             special_j = boundary[j] or density_only[j]
