@@ -2,10 +2,10 @@ r"""Fused numba kernel of the pressure gradient and its variants (``gradient``: 
 as written is ``symmetric = corrected = False``): the fast twin of :func:`fsikit_mps.operators.gradient_pair_terms` with
 ``symmetric`` and ``correction`` (:func:`fsikit_mps.operators.correction_matrices`).
 
-Three passes over the unordered pairs by rows (``start``, ``b`` of a ``PairList``), distances computed from the
-positions: the reference ``phi'_i`` (neighbours' minimum), the corrective matrices
-``C_i`` (only when corrected), then the pair terms. Tested against the NumPy reference
-in ``tests/mps/test_gradient_variants.py``.
+Three passes over the unordered pairs by rows (``start``, ``b`` of a ``PairList``),
+distances computed from the positions: the reference ``phi'_i`` (neighbours' minimum),
+the corrective matrices ``C_i`` (only when corrected), then the pair terms. Tested
+against the NumPy reference in ``tests/mps/test_gradient_variants.py``.
 
 Typical use::
 
@@ -89,10 +89,11 @@ def variant_pressure_terms(start, b, x, phi, pressure_particle, re_n, n0, rho, u
     ref = _reference(start, b, x, phi, pressure_particle, re_n, use_minimum)
     if corrected:
         c = _corrections(start, b, x, pressure_particle, re_n, n0, floor)
-    else:                  # one identity for every particle (memory: not (N, 2, 2))
-        c = np.zeros((1, 2, 2))
-        c[0, 0, 0] = 1.0
-        c[0, 1, 1] = 1.0
+    else:
+        c = np.zeros((n, 2, 2))
+        for p in range(n):
+            c[p, 0, 0] = 1.0
+            c[p, 1, 1] = 1.0
     accel = np.zeros((n, 2))
     g0 = DIMENSIONS / (n0 * rho)
     for row in range(start.shape[0] - 1):
@@ -111,12 +112,10 @@ def variant_pressure_terms(start, b, x, phi, pressure_particle, re_n, n0, rho, u
             else:
                 on_i = -(phi[j] - ref[i]) * g
                 on_j = (phi[i] - ref[j]) * g
-            ci = i if corrected else 0
-            cj = j if corrected else 0
-            ix = on_i * (c[ci, 0, 0] * dx + c[ci, 0, 1] * dy)
-            iy = on_i * (c[ci, 1, 0] * dx + c[ci, 1, 1] * dy)
-            jx = on_j * (c[cj, 0, 0] * dx + c[cj, 0, 1] * dy)
-            jy = on_j * (c[cj, 1, 0] * dx + c[cj, 1, 1] * dy)
+            ix = on_i * (c[i, 0, 0] * dx + c[i, 0, 1] * dy)
+            iy = on_i * (c[i, 1, 0] * dx + c[i, 1, 1] * dy)
+            jx = on_j * (c[j, 0, 0] * dx + c[j, 0, 1] * dy)
+            jy = on_j * (c[j, 1, 0] * dx + c[j, 1, 1] * dy)
             accel[i, 0] += ix
             accel[i, 1] += iy
             accel[j, 0] += jx
