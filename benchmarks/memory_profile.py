@@ -3,10 +3,12 @@
 Runs ``fsikit bench``'s measured run (``bench_one``: warm-up first) of a scene at one
 size and, around every phase of the fluid's step (``fsikit.phases.PhaseTimer``), resets
 the kernel's resident high-water mark (``/proc/self/clear_refs``, Linux) and reads it
-back (``VmHWM``), so each phase's line is its own peak of the whole process [MiB]. With
-``--trace``, the NumPy/Python allocations are traced instead (``tracemalloc``: slower,
-no RSS): the live bytes at the start of each phase and the phase's traced peak, and the
-largest allocation sites at the step's traced peak (a snapshot where the peak was set).
+back (``VmHWM``), so each phase's line is its own peak of the whole process [MiB]; at
+the end of each phase, glibc's count (``mallinfo2``) of the bytes in use and of the free
+bytes it keeps in its heaps (resident, though unused). With ``--trace`` the allocations
+are traced instead (``tracemalloc``, which also sees numba's arrays; no RSS): the bytes
+live at the start of each phase and the phase's traced peak, and the phase with the
+largest peak.
 
 Typical use::
 
@@ -61,7 +63,7 @@ def _malloc_use() -> tuple[float, float]:
 
 def profile(scene: str, size: int, steps: int, trace: bool) -> None:
     rows: list[tuple[str, float, float, float, float]] = []
-    worst: dict = {"peak": 0.0, "where": "", "snapshot": None}
+    worst: dict = {"peak": 0.0, "where": ""}
     original = PhaseTimer.__call__
 
     @contextlib.contextmanager
