@@ -22,11 +22,11 @@ def system_at(x):
     n0, _ = lattice_constants(re_n, L0)
     n0_lap, lam = lattice_constants(re_lap, L0)
     pairs = build_pairs(x, re_lap)
-    n, _ = density_and_divergence(pairs.a, pairs.b, x, np.zeros_like(x),
+    n, _ = density_and_divergence(pairs.start, pairs.b, x, np.zeros_like(x),
                                   np.ones(len(x), bool), re_n, n0, False)
     unknown = n >= 0.97 * n0
     source = 1e9 * (n - n0) / n0 + 1e3
-    return assemble_csr(pairs.a, pairs.b, x, unknown, np.ones(len(x), bool), source, 0.0,
+    return assemble_csr(pairs.start, pairs.b, x, unknown, np.ones(len(x), bool), source, 0.0,
                         re_lap, n0_lap, lam)
 
 
@@ -61,10 +61,16 @@ def test_preconditioner_is_symmetric_positive_definite_with_new_rows():
     hierarchy = _Hierarchy(old.matrix, old.unknown)
     new = system_at(x + rng.uniform(-0.1, 0.1, x.shape) * L0)
     assert not np.isin(new.unknown, old.unknown).all()   # some rows are new to it
-    P = hierarchy.fine_prolongator(new.unknown)
+    p = hierarchy.fine_prolongator(new.unknown)
+    start, stop = p[0].astype(np.int64), p[1].astype(np.int64)
     fresh = ~np.isin(new.unknown, old.unknown)
-    assert P[np.flatnonzero(fresh)].nnz == 0             # new rows: smoothing only
-    a, p = arrays(new.matrix), (*arrays(P), P.shape[1])
+    assert (stop[fresh] == start[fresh]).all()           # new rows: smoothing only
+    known = np.flatnonzero(~fresh)                       # old rows: the old P_0's
+    P0 = hierarchy.prolongators[0]
+    old_row = np.searchsorted(old.unknown, new.unknown[known])
+    np.testing.assert_array_equal(stop[known] - start[known], np.diff(P0.indptr)[old_row])
+    np.testing.assert_array_equal(start[known], P0.indptr[old_row])
+    a = arrays(new.matrix)
     M = np.stack([hierarchy.cycle(a, p, e) for e in np.eye(len(new.unknown))], axis=1)
     np.testing.assert_allclose(M, M.T, atol=1e-10 * np.abs(M).max())
     assert np.linalg.eigvalsh(0.5 * (M + M.T)).min() > 0
