@@ -3,7 +3,9 @@
 Per fluid step of length dt the coupling solves the interface fixed point
 ``F = H(F)`` for the node force F on the wetted nodes::
 
-    H(F):  solid.rollback(); n solid sub-steps of h = dt / n with F held constant
+    H(F):  solid.rollback(); n solid sub-steps of h = dt / n under the force
+           F(s) = (1 - s/dt) F^n + (s/dt) F,  0 <= s <= dt   (force_in_step "linear";
+           F^n the last step's converged force; "constant": F held over the step)
            x_p, v_p = W x_nodes(t+dt), W v_nodes(t+dt)   the solid's end-of-step surface
            fluid.rollback(); fluid.step(t, dt)          with those boundary particles
            return W^T fluid.solid_boundary_force()
@@ -18,6 +20,17 @@ took with the force the fluid gives it for that boundary: the monolithic step to
 solid's sub-steps; both parts go back to the step's start through
 :class:`fsikit.interfaces.Rollback`, which keeps the pair list, the AMG hierarchy and
 the solid's network.
+
+The linear force is the first-order waveform of Rueth, Uekermann, Mehl, Birken, Monge
+and Bungartz (2021, "Quasi-Newton waveform iteration for partitioned surface-coupled
+multiphysics applications", IJNME 122; preCICE's waveform degree 1): the sub-cycled
+solid sees the force grow over the step as the fluid's does. It pairs with the fluid
+being handed the solid's end-of-step velocity (``boundary_velocity = "end"``), the held
+force with the step's mean velocity (``"mean"``); ``force_in_step = "auto"`` (the
+default) takes that pair. A held force with the end velocity lets a light solid's modes
+that ring faster than the fluid step (omega dt > pi dry) grow; a ramp with the mean
+velocity lags the added mass by half a step, and diverges (docs/coupling.md, section
+12). The first step of a run (no converged force before it) holds F.
 
 The wetted surface, its particles and the transfer matrix W are the weak coupling's
 (:class:`fsikit_coupling.weak.WeakCoupling`, whose keys this scheme shares). The weak
@@ -49,6 +62,7 @@ from fsikit_coupling.acceleration import Complement, Method, make_acceleration
 from fsikit_coupling.weak import WeakCoupling, WeakParams
 
 OnNoConvergence = Literal["stop", "accept"]
+ForceInStep = Literal["auto", "linear", "constant"]
 
 
 def relative_residual(image: np.ndarray, x: np.ndarray) -> float:
@@ -100,6 +114,15 @@ class IterativeParams(WeakParams):
                     "smallest |dx| / |dr| of the columns, at most 1 (the measured "
                     "m_s / (m_s + m_a)), which runs it, at 1.06-1.44 times the solves "
                     "of 'full' on heavier solids (docs/coupling.md, section 8)")
+    force_in_step: ForceInStep = param(
+        "auto", doc="the interface force the solid's sub-steps feel within the fluid "
+                    "step: 'linear' from the last step's converged force to the iterate "
+                    "(waveform iteration, Rueth et al. 2021; the impulse dt (F^n + F) / "
+                    "2), 'constant' the iterate held over the step, or 'auto': 'linear' "
+                    "with boundary_velocity = 'end', 'constant' with 'mean' (the pairs "
+                    "that are stable; a held force with the end velocity lets a light "
+                    "plate's short modes grow; 'linear' with 'mean' lags the added mass "
+                    "and diverges, a bad input: docs/coupling.md, section 12)")
     filter_limit: float = param(1e-2, check=unit_interval, doc="iqn-ils: QR2 filter, a "
                                 "column is dropped when its part orthogonal to the newer "
                                 "ones is below this fraction of its length (preCICE's "
@@ -120,6 +143,12 @@ class IterativeCoupling(WeakCoupling):
                                  f"the {role} plugin cannot undo (it has no "
                                  f"checkpoint()/rollback()); use coupling.plugin = "
                                  f"\"weak\"", key="coupling.plugin")
+        if params.force_in_step == "linear" and params.boundary_velocity == "mean":
+            raise InputError("force_in_step = \"linear\" with boundary_velocity = "
+                             "\"mean\" lags the fluid's added mass by half a step and "
+                             "diverges (docs/coupling.md, section 12); use \"auto\", or "
+                             "boundary_velocity = \"end\"",
+                             key="coupling.params.force_in_step")
         super().__init__(scene, params, fluid=fluid, solid=solid)
         touched = np.asarray(abs(self.surface.matrix).sum(axis=0)).ravel() > 0
         self.active = touched & ~solid.topology().fixed      # nodes that feel the force
@@ -127,6 +156,9 @@ class IterativeCoupling(WeakCoupling):
             params.acceleration, relaxation=params.relaxation,
             max_columns=params.max_used_iterations, reuse_steps=params.time_steps_reused,
             filter_limit=params.filter_limit, complement=params.complement)
+        mode = params.force_in_step                # ramped or held in a step
+        self.ramped = mode == "linear" or (mode == "auto"
+                                           and params.boundary_velocity == "end")
         self.iterations = 0           # fluid solves in the last step
         self.residual = 0.0           # its final relative residual
         self.steps = 0
@@ -135,10 +167,21 @@ class IterativeCoupling(WeakCoupling):
         self.unconverged = 0
         self._warned = False
 
+    def _step_start_force(self) -> np.ndarray | None:
+        """F^n [N/m], the force the solid's sub-steps start from when the force is
+        ramped (the last converged one, kept as node_force); None: hold the iterate
+        (a held force, or the run's first step)."""
+        return self.node_force if self.ramped and self._last_time is not None else None
+
     def _trial(self, time: float, dt: float, force: np.ndarray) -> np.ndarray:
-        """H(F): the solid's sub-steps under ``force`` (M, 2) [N/m], then the fluid's
-        step with the boundary where the solid ended; the fluid's node force [N/m]."""
-        self._solid_substeps(time, dt, force)
+        """H(F): the solid's sub-steps under ``force`` (M, 2) [N/m] at the step's end
+        (from :meth:`_step_start_force`, or held), then the fluid's step with the
+        boundary where the solid ended; the fluid's node force [N/m]."""
+        start = self._step_start_force()
+        if start is None:
+            self._solid_substeps(time, dt, force)
+        else:
+            self._solid_substeps(time, dt, start, force_end=force)
         if not np.isfinite(self.solid.state().position).all():
             raise Diverged(time + dt, -1, "coupling diverged",
                            "an iterate of the interface force drove the solid to "
@@ -181,8 +224,11 @@ class IterativeCoupling(WeakCoupling):
             answer = self._accept_best(time, dt, force, best)
         self.acceleration.end_step()
         force[~self.active] = answer[~self.active]     # taken by supports, as in weak
-        self.impulse = self.impulse + dt * force.sum(axis=0)    # what the solid received
+        start = self._step_start_force()
+        mean = force if start is None else 0.5 * (start + force)
+        self.impulse = self.impulse + dt * mean.sum(axis=0)     # what the solid received
         self.node_force = force
+        self._last_time = time
         self.steps += 1
         self.total_iterations += self.iterations
         self.most_iterations = max(self.most_iterations, self.iterations)

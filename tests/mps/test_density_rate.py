@@ -111,6 +111,6 @@ def test_fused_kernel_equals_the_reference(x, seed):
     pp = pressure[a] & pressure[b]
     want = divergence(a[pp], b[pp], rij[pp], dist[pp], u, RE, norm, len(x), True)
     fast = build_pairs(x, RE + 0.5 * L0)
-    _, got = fused.density_and_divergence(fast.a, fast.b, x, u, pressure, RE, norm, True,
-                                          True)
+    _, got = fused.density_and_divergence(fast.start, fast.b, x, u, pressure, RE, norm,
+                                          True, True)
     np.testing.assert_allclose(got, want, rtol=1e-11, atol=1e-11 * np.abs(want).max())
