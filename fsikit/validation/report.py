@@ -72,7 +72,7 @@ def write_docs(suite: SuiteOutcome, target: Path) -> Path:
             parts = Path(block.text).parts
             copy = figures / (source.name if parts[0] == "figures" else "-".join(parts))
             if copy.resolve() != source.resolve():
-                shutil.copyfile(source, copy)
+                copy_small_png(source, copy)
             block = Block("img", _relative(copy, target.parent))
         blocks.append(block)
     kept = ""
@@ -88,6 +88,22 @@ def write_docs(suite: SuiteOutcome, target: Path) -> Path:
     body = to_markdown([blocks[0], intro, *blocks[1:]])
     target.write_text(f"{kept}{DOCS_MARKER}\n\n{body}", encoding="utf-8")
     return target
+
+
+def copy_small_png(source: Path, target: Path) -> None:
+    """Copy a PNG figure for the documentation with its colours reduced to a 256-colour
+    palette (the charts and particle plots use far fewer; about 4x smaller files, so
+    the repository keeps the docs' figures small); a plain copy without Pillow or of a
+    file Pillow cannot read."""
+    try:
+        from PIL import Image          # matplotlib's own dependency
+
+        with Image.open(source) as image:
+            method = Image.Quantize.FASTOCTREE if image.mode == "RGBA" else None
+            picture = image if image.mode == "RGBA" else image.convert("RGB")
+            picture.quantize(colors=256, method=method).save(target, optimize=True)
+    except (ImportError, OSError):
+        shutil.copyfile(source, target)
 
 
 def build_blocks(suite: SuiteOutcome) -> list[Block]:

@@ -309,3 +309,26 @@ def test_the_report_names_the_commit_it_was_run_from(suite_out):
     revision = source_revision()
     text = (out / "report.md").read_text()
     assert (f"(commit {revision})" in text) if revision else ("(commit" not in text)
+
+
+def test_docs_figures_are_copied_as_smaller_palette_pngs_of_the_same_picture(tmp_path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from PIL import Image
+
+    from fsikit.validation.report import copy_small_png
+
+    figure, axes = plt.subplots()
+    x = np.linspace(0, 1, 400)
+    axes.scatter(x, np.sin(7 * x), c=x, cmap="viridis")
+    source, target = tmp_path / "chart.png", tmp_path / "small.png"
+    figure.savefig(source, dpi=120)
+    plt.close(figure)
+    copy_small_png(source, target)
+    assert target.stat().st_size < source.stat().st_size
+    with Image.open(source) as original, Image.open(target) as small:
+        assert small.size == original.size and small.mode == "P"
+        before = np.asarray(original.convert("RGBA"), float)
+        after = np.asarray(small.convert("RGBA"), float)
+    assert np.abs(after - before).mean() < 2.0          # out of 255: the same picture
