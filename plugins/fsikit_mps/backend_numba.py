@@ -51,11 +51,12 @@ class NumbaKernels:
     def explicit_terms(self, near: PairsAt, u: np.ndarray, fluid: np.ndarray,
                        target: np.ndarray, re_n: float, re_lap: float, nu: float,
                        n0_lap: float, lam: float, mass: float
-                       ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+                       ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
         c_lap = nu * 2.0 * DIMENSIONS / (lam * n0_lap)
-        return fused.explicit_terms(near.pairs.start, near.pairs.b, near.x, u,
-                                    near.pressure_particle, fluid, target, re_n, re_lap,
-                                    c_lap, mass)
+        n_now, viscous, force = fused.explicit_terms(
+            near.pairs.start, near.pairs.b, near.x, u, near.pressure_particle, fluid,
+            target, re_n, re_lap, c_lap, mass)
+        return n_now, viscous, force if len(force) else None   # (0, 2): no target
 
     def add_scaled(self, target: np.ndarray, mask: np.ndarray, scale: float,
                    values: np.ndarray, offset: np.ndarray) -> None:

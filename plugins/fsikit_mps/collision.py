@@ -14,8 +14,8 @@ the particle behind it approaching at the front's old speed; the next step's
 incompressibility then sees a pair closing at 2.9 m/s at 0.76 l0 and answers with
 100 kPa, which threw the front particle through the wall (docs/mps.md, "Violent flow",
 mechanism 3). :func:`collide_passes` repeats the pass on the updated velocities and
-positions, each pass colliding the pairs the previous one left approaching, until none
-approaches or ``passes`` are done.
+positions (in place), each pass colliding the pairs the previous one left approaching,
+until none approaches or ``passes`` are done.
 
 :func:`collide_with_reaction` also returns what the fixed partners (walls, a solid's
 boundary particles) received, so that a solid's force can include the collisions'
@@ -70,22 +70,26 @@ def collide_with_reaction(a: np.ndarray, b: np.ndarray, rij: np.ndarray,
 def collide_passes(one_pass: Callable[[np.ndarray, np.ndarray],
                                      tuple[np.ndarray, np.ndarray]],
                    position: np.ndarray, velocity: np.ndarray, dt: float,
-                   passes: int) -> tuple[np.ndarray, np.ndarray]:
-    """(du, reaction), both (N, 2) [m/s]: the total velocity change of up to ``passes``
-    passes of the collision model, and the total reaction on the particles that do not
-    move (walls, solid boundary particles: see :func:`collide_with_reaction`).
-    ``one_pass(x, u)`` returns one pass's (du, reaction) at positions ``x`` [m] and
-    velocities ``u`` [m/s] (:func:`collide_with_reaction` or its numba twin); after each
-    pass ``u += du`` and ``x += dt du`` (``dt`` [s]), as the step applies the total.
-    Stops early when a pass changes nothing (no close pair approaches)."""
-    x, u = position.copy(), velocity.copy()
-    total, reaction = np.zeros_like(velocity), np.zeros_like(velocity)
+                   passes: int) -> np.ndarray:
+    """Up to ``passes`` passes of the collision model, applied in place: after each
+    pass ``velocity += du`` [m/s] and ``position += dt du`` [m] (``dt`` [s]), both
+    (N, 2). ``one_pass(x, u)`` returns one pass's (du, reaction) at positions ``x`` and
+    velocities ``u`` (:func:`collide_with_reaction` or its numba twin). Returns the
+    total reaction (N, 2) [m/s] on the particles that do not move (walls, solid
+    boundary particles: see :func:`collide_with_reaction`). Stops early when a pass
+    changes nothing (no close pair approaches). No copy of the state is made: at most
+    one pass's two arrays and the total are held (memory, docs/performance.md)."""
+    reaction = None
     for _ in range(passes):
-        du, pushed = one_pass(x, u)
+        du, pushed = one_pass(position, velocity)
         if not du.any():
             break
-        total += du
-        reaction += pushed
-        u += du
-        x += dt * du
-    return total, reaction
+        velocity += du
+        du *= dt                                   # dt du, in du's own buffer
+        position += du
+        if reaction is None:
+            reaction = pushed
+        else:
+            reaction += pushed
+        del du, pushed                             # not held through the next pass
+    return np.zeros_like(velocity) if reaction is None else reaction

@@ -50,12 +50,19 @@ class SprayClock:
                 limit: float) -> np.ndarray:
         """(N,) bool: fluid particles outside [lower, upper] [m], or isolated
         (``n_star == 0``) for more than ``limit`` [s] after this step of ``dt`` [s]."""
-        if len(self.alone) <= ids.max(initial=-1):
-            grown = np.zeros(2 * int(ids.max()) + 2)
+        largest = int(ids.max(initial=-1))
+        if len(self.alone) <= largest:
+            # grown by an eighth at least (new ids come in batches from an inflow): a
+            # copy now and then, not twice the ids held for good (memory)
+            grown = np.zeros(max(largest + 1, len(self.alone) + len(self.alone) // 8))
             grown[:len(self.alone)] = self.alone
             self.alone = grown
         fluid = kind == ParticleKind.FLUID
         isolated = fluid & (n_star <= 0.0)
-        self.alone[ids] = np.where(isolated, self.alone[ids] + dt, 0.0)
+        alone = self.alone[ids]
+        alone += dt
+        alone[~isolated] = 0.0
+        self.alone[ids] = alone
+        np.take(self.alone, ids, out=alone)     # read back: an image shares its id
         outside = ((position < lower) | (position > upper)).any(axis=1)
-        return fluid & (outside | (self.alone[ids] > limit))
+        return fluid & (outside | (alone > limit))

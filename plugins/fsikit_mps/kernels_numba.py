@@ -51,11 +51,12 @@ def explicit_terms(start, b, x, u, pressure_particle, fluid, solid, re_n, re_lap
     """At ``x`` [m]: number density (eq. 5) over every pair, (N,); viscous acceleration
     ``c_lap sum_j (u_j - u_i) w_lap`` [m/s^2] over pressure-particle pairs, (N, 2)
     (``c_lap = nu 2d / (lam n0)`` [m^2/s / m^2]); and the reaction ``-mass sum`` of
-    those pair terms on ``solid`` particles from ``fluid`` ones [N/m], (N, 2)."""
+    those pair terms on ``solid`` particles from ``fluid`` ones [N/m], (N, 2), or
+    (0, 2) when no particle is ``solid`` (nothing to receive it: memory)."""
     n = x.shape[0]
     density = np.zeros(n)
     accel = np.zeros((n, 2))
-    force = np.zeros((n, 2))
+    force = np.zeros((n if solid.any() else 0, 2))
     for row in range(start.shape[0] - 1):
         i = np.uint32(row)        # unsigned: numba skips the negative-index test
         for k in range(start[row], start[row + 1]):

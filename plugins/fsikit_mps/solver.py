@@ -620,11 +620,9 @@ class MPSSolver:
             self.sync_images(u_new)
             self.sync_images(x_new, shifted=True)
             if p.collision:
-                du, pushed = collide_passes(lambda xc, uc: k.collisions(
+                pushed = collide_passes(lambda xc, uc: k.collisions(   # in place
                     near.pairs, xc, uc, fluid, p.collision_distance * self.l0,
                     p.restitution), x_new, u_new, dt, p.collision_passes)
-                u_new += du
-                x_new += dt * du
                 self.add_collision_force(pushed, solid, dt)
             if p.shifting > 0:
                 moved = k.pairs_at(near.pairs, x_new, pressure_particle)

@@ -23,6 +23,14 @@ def one_pass(a, b, moving, restitution=0.2):
     return run
 
 
+def passes_on_copies(one, x, u, passes):
+    """(total du, reaction, positions after) of :func:`collide_passes` run in place on
+    copies of ``x`` and ``u``."""
+    x_after, u_after = x.copy(), u.copy()
+    reaction = collide_passes(one, x_after, u_after, DT, passes)
+    return u_after - u, reaction, x_after
+
+
 def all_pairs(n):
     a, b = np.triu_indices(n, 1)
     return a, b
@@ -45,14 +53,16 @@ def test_chain_against_a_wall_is_resolved_by_repeated_passes():
     u = np.array([[0.0, 0.0], [-2.5, 0.0], [-2.5, 0.0]])
     moving = np.array([False, True, True])
     a, b = all_pairs(3)
-    single, _ = collide_passes(one_pass(a, b, moving), x, u, DT, 1)
+    single, _, moved = passes_on_copies(one_pass(a, b, moving), x, u, 1)
     after = u + single
     # one simultaneous pass stops the front particle only: the one behind now closes
     # on it at 3 m/s (the 100 kPa pair of mechanism 3)
     assert np.isclose(after[1, 0], 0.5) and np.isclose(after[2, 0], -2.5)
-    assert approaching_close(x + DT * single, after, a, b).max() > 2.9
-    many, _ = collide_passes(one_pass(a, b, moving), x, u, DT, 20)
-    left = approaching_close(x + DT * many, u + many, a, b)
+    assert np.allclose(moved, x + DT * single, rtol=0, atol=1e-15)   # r += dt du
+    assert approaching_close(moved, after, a, b).max() > 2.9
+    many, _, moved = passes_on_copies(one_pass(a, b, moving), x, u, 20)
+    assert np.allclose(moved, x + DT * many, rtol=0, atol=1e-15)
+    left = approaching_close(moved, u + many, a, b)
     assert left.max(initial=0.0) < 0.05           # within 2 % of the impact speed
     assert np.all((u + many)[1:, 0] > -0.05)      # neither runs into the wall any more
     assert np.array_equal(many[0], [0.0, 0.0])    # the wall keeps its velocity
@@ -66,13 +76,13 @@ def test_first_pass_is_the_single_collision_and_numba_agrees():
     moving[:3] = False
     a, b = all_pairs(12)
     want = one_pass(a, b, moving)(x, u)
-    for got, expected in zip(collide_passes(one_pass(a, b, moving), x, u, DT, 1), want):
+    for got, expected in zip(passes_on_copies(one_pass(a, b, moving), x, u, 1), want):
         assert np.allclose(got, expected)
     rows = PairList.from_pairs(a, b, np.inf, x)
-    fast = collide_passes(lambda xc, uc: fused.collisions(rows.start, rows.b, xc, uc, moving,
-                                                          DISTANCE, 0.2), x, u, DT, 4)
-    for got, expected in zip(fast, collide_passes(one_pass(a, b, moving), x, u, DT, 4)):
-        assert np.allclose(got, expected, atol=1e-12)    # velocity changes and reaction
+    fast = passes_on_copies(lambda xc, uc: fused.collisions(rows.start, rows.b, xc, uc,
+                                                            moving, DISTANCE, 0.2), x, u, 4)
+    for got, expected in zip(fast, passes_on_copies(one_pass(a, b, moving), x, u, 4)):
+        assert np.allclose(got, expected, atol=1e-12)    # du, reaction and positions
 
 
 @settings(max_examples=40, deadline=None)
@@ -84,7 +94,7 @@ def test_passes_between_fluid_particles_conserve_momentum(seed, passes, restitut
     u = rng.normal(0, 2, (10, 2))
     moving = np.ones(10, bool)
     a, b = all_pairs(10)
-    du, _ = collide_passes(one_pass(a, b, moving, restitution), x, u, DT, passes)
+    du, _, _ = passes_on_copies(one_pass(a, b, moving, restitution), x, u, passes)
     assert np.allclose(du.sum(axis=0), 0.0, atol=1e-12)
 
 
@@ -98,7 +108,7 @@ def test_repeated_passes_with_fixed_particles_conserve_momentum(seed, passes):
     u = rng.normal(0, 2, (12, 2))
     moving = rng.random(12) < 0.6
     a, b = all_pairs(12)
-    du, reaction = collide_passes(one_pass(a, b, moving), x, u, DT, passes)
+    du, reaction, _ = passes_on_copies(one_pass(a, b, moving), x, u, passes)
     assert np.allclose(du.sum(axis=0) + reaction.sum(axis=0), 0.0, atol=1e-12)
 
 

@@ -69,7 +69,8 @@ def test_explicit_terms_equal_reference(s):
     pp = s.pressure_particle[a] & s.pressure_particle[b]
     va, vb = laplacian_pair_terms(a[pp], b[pp], dist[pp], s.u, RE_LAP, N0_LAP, LAM)
     close(accel, scatter(a[pp], b[pp], nu * va, nu * vb, count))
-    close(force, reaction(a[pp], b[pp], nu * va, nu * vb, s.fluid, s.solid, count, mass))
+    want = reaction(a[pp], b[pp], nu * va, nu * vb, s.fluid, s.solid, count, mass)
+    close(force, want if s.solid.any() else want[:0])   # (0, 2) without a solid
 
 
 @SETTINGS
