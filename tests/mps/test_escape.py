@@ -5,6 +5,8 @@ import math
 
 import numpy as np
 import xarray as xr
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from fsikit.params import parse_params
 from fsikit.scene import scene_from_table
@@ -70,3 +72,26 @@ def test_a_particle_thrown_out_is_retired_counted_and_written(tmp_path):
         assert "escape" in ds.fluid_retired.long_name and \
             "outflow" in ds.fluid_retired.long_name
         assert np.isnan(ds.fluid_position.values[-1, thrown]).all()
+
+
+@settings(max_examples=30, deadline=None)
+@given(seed=st.integers(0, 10_000))
+def test_clock_counts_each_id_across_growing_ids(seed):
+    """Consistency test: the clock, stored by id and grown in place as an inflow adds
+    new ids, gives each id the time a per-id dictionary counts (reset when it has a
+    neighbour), whatever the order of the slots."""
+    rng = np.random.default_rng(seed)
+    clock, seconds, dt, limit = SprayClock(), {}, 1e-3, 2.5e-3
+    ids = np.arange(5)
+    for _ in range(12):
+        ids = rng.permutation(np.concatenate([ids, ids.max() + 1 + np.arange(
+            rng.integers(0, 6))]))
+        isolated = rng.random(len(ids)) < 0.7
+        kind = np.full(len(ids), ParticleKind.FLUID)
+        gone = clock.escaped(np.zeros((len(ids), 2)), kind, ids,
+                             np.where(isolated, 0.0, 1.0), dt, np.full(2, -1.0),
+                             np.full(2, 1.0), limit)
+        for i, alone in zip(ids, isolated):
+            seconds[i] = seconds.get(i, 0.0) + dt if alone else 0.0
+        assert np.array_equal(gone, [seconds[i] > limit for i in ids])
+        assert len(clock.alone) <= ids.max() + 1 + ids.max() // 8   # an eighth spare
