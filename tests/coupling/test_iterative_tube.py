@@ -42,7 +42,9 @@ def test_a_membrane_a_hundred_times_lighter_than_water_runs_with_the_secant_comp
     published (complement "full") stops in the first step, its first secant update
     moving the membrane 7 mm (> l0; its residual stays at 1.0 for 50 solves, here 12);
     with the complement relaxed by the secant columns (the measured m_s / (m_s + m_a))
-    the steps converge (measured 28 and 14 solves; the 0.2 s run in 8.7 per step)."""
+    the first steps converge (measured 28 and 14 solves). The 0.2 s run needs the force
+    held (force_in_step = "constant": 8.7 per step); ramped, the default here, the
+    converged force zigzags from step to step and the run stops at 0.021 s (section 8)."""
     light = ("fluid.params.clamp_negative_pressure=false",)
     with pytest.raises(Diverged, match="did not converge"):
         run_tube("iterative", 0.01, 1e-3, 0.001, *light, "coupling.params.max_iterations=12")
