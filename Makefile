@@ -6,6 +6,8 @@ VENV := .venv
 STAMP := $(VENV)/.installed
 BIN := $(VENV)/bin
 REPORT_DIR ?= results/validation
+# cases at a time in `make validate` (2 cores: 127 s wall against about 200 s one at a time)
+VALIDATE_JOBS ?= 2
 
 .PHONY: test validate docs clean
 
@@ -21,7 +23,7 @@ test: $(STAMP)
 	$(BIN)/python -m pytest -n 2 -q
 
 validate: $(STAMP)
-	$(BIN)/fsikit validate --quick --out $(REPORT_DIR)
+	$(BIN)/fsikit validate --quick --jobs $(VALIDATE_JOBS) --out $(REPORT_DIR)
 
 # The documentation site (MkDocs, from docs/) into results/site; warnings are errors.
 DOCS_STAMP := $(VENV)/.docs-installed

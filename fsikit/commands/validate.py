@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import time
 from pathlib import Path
 
 from fsikit.commands import add_command
@@ -62,6 +63,7 @@ def run(args: argparse.Namespace) -> int:
             print(f"{case.name:<28} {case.description}")
         return EXIT_OK
     out = Path(args.out)
+    started = time.perf_counter()
     summary = api.validate(args.cases, quick=args.quick, out=out, case_dirs=args.case_dirs,
                            docs=args.docs, jobs=args.jobs,
                            progress=lambda line: print(line, flush=True))
@@ -73,11 +75,14 @@ def run(args: argparse.Namespace) -> int:
     failed = [name for name, ok in zip(names, summary["passed"].values) if not ok]
     seconds = summary["wall_seconds"].values
     total = float(seconds.sum())
-    print(f"{len(names) - len(failed)} of {len(names)} cases passed in {total:.0f} s"
+    elapsed = time.perf_counter() - started
+    timing = (f"{total:.0f} s" if args.jobs == 1 else
+              f"{elapsed:.0f} s ({total:.0f} s of cases, {args.jobs} at a time)")
+    print(f"{len(names) - len(failed)} of {len(names)} cases passed in {timing}"
           + (f"; failed: {', '.join(failed)}" if failed else ""))
-    if args.quick and total > QUICK_BUDGET_SECONDS:
+    if args.quick and elapsed > QUICK_BUDGET_SECONDS:
         slowest = sorted(zip(seconds, names), reverse=True)[:3]
-        print(f"warning: --quick took {total:.0f} s, over its budget of "
+        print(f"warning: --quick took {elapsed:.0f} s, over its budget of "
               f"{QUICK_BUDGET_SECONDS} s; the slowest cases: "
               + ", ".join(f"{name} ({s:.0f} s)" for s, name in slowest))
     print(f"summary: {out / 'summary.nc'}")
