@@ -12,7 +12,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from fsikit_mps.kernels_weight import pair_weight
+from fsikit_mps.kernels_weight import pair_weight, row_pair
 from fsikit_mps.solid_force import NEAREST
 
 jit = numba.njit(cache=True, error_model="numpy")
@@ -38,9 +38,8 @@ def face_pressure(start, b, x, pressure, accel, fluid, face, area, re, rho):
     numerator = np.zeros(n)
     denominator = np.zeros(n)
     for row in range(start.shape[0] - 1):
-        i = np.uint32(row)        # unsigned: numba skips the negative-index test
         for k in range(start[row], start[row + 1]):
-            j = b[k]
+            i, j = row_pair(row, b, k)
             if fluid[i] and has_face[j]:
                 _add(i, j, x, pressure, accel, face, area, re, rho, numerator, denominator)
             if fluid[j] and has_face[i]:

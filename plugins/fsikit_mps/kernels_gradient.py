@@ -18,7 +18,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from fsikit_mps.kernels_weight import pair_weight, separation
+from fsikit_mps.kernels_weight import pair_weight, row_pair, separation
 from fsikit_mps.operators import DIMENSIONS
 
 jit = numba.njit(cache=True, error_model="numpy")
@@ -31,9 +31,8 @@ def _reference(start, b, x, phi, pressure_particle, re_n, use_minimum):
         return ref
     lowest = np.full(x.shape[0], np.inf)
     for row in range(start.shape[0] - 1):
-        i = np.uint32(row)        # unsigned: numba skips the negative-index test
         for k in range(start[row], start[row + 1]):
-            j = b[k]
+            i, j = row_pair(row, b, k)
             if pressure_particle[i] and pressure_particle[j] and \
                     separation(x, i, j)[2] < re_n:
                 lowest[i] = min(lowest[i], phi[j])
@@ -51,9 +50,8 @@ def _corrections(start, b, x, pressure_particle, re_n, n0, floor):
     m = np.zeros((n, 3))                       # xx, xy, yy
     g0 = DIMENSIONS / n0
     for row in range(start.shape[0] - 1):
-        i = np.uint32(row)        # unsigned: numba skips the negative-index test
         for k in range(start[row], start[row + 1]):
-            j = b[k]
+            i, j = row_pair(row, b, k)
             if not (pressure_particle[i] and pressure_particle[j]):
                 continue
             dx, dy, r = separation(x, i, j)
@@ -97,9 +95,8 @@ def variant_pressure_terms(start, b, x, phi, pressure_particle, re_n, n0, rho, u
     accel = np.zeros((n, 2))
     g0 = DIMENSIONS / (n0 * rho)
     for row in range(start.shape[0] - 1):
-        i = np.uint32(row)        # unsigned: numba skips the negative-index test
         for k in range(start[row], start[row + 1]):
-            j = b[k]
+            i, j = row_pair(row, b, k)
             if not (pressure_particle[i] and pressure_particle[j]):
                 continue
             dx, dy, r = separation(x, i, j)

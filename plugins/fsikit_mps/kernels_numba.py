@@ -28,7 +28,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from fsikit_mps.kernels_density_rate import divergence_factor
-from fsikit_mps.kernels_weight import pair_weight, separation
+from fsikit_mps.kernels_weight import add_pair_density, pair_weight, row_pair, separation
 from fsikit_mps.operators import DIMENSIONS
 from fsikit_mps.ppe import PPESystem
 
@@ -59,14 +59,10 @@ def explicit_terms(start, b, x, u, pressure_particle, fluid, solid, re_n, re_lap
     accel = np.zeros((n, 2))
     force = np.zeros((n if solid.any() else 0, 2))
     for row in range(start.shape[0] - 1):
-        i = np.uint32(row)        # unsigned: numba skips the negative-index test
         for k in range(start[row], start[row + 1]):
-            j = b[k]
+            i, j = row_pair(row, b, k)
             dx, dy, r = separation(x, i, j)
-            if r < re_n:
-                w = pair_weight(r, re_n)
-                density[i] += w
-                density[j] += w
+            add_pair_density(density, i, j, r, re_n)
             if r < re_lap and pressure_particle[i] and pressure_particle[j]:
                 c = c_lap * pair_weight(r, re_lap)
                 for d in range(2):
@@ -92,19 +88,16 @@ def density_and_divergence(start, b, x, u, pressure_particle, re_n, n0, with_div
     divergence = np.zeros(n)
     g0 = DIMENSIONS / n0
     for row in range(start.shape[0] - 1):
-        i = np.uint32(row)        # unsigned: numba skips the negative-index test
         for k in range(start[row], start[row + 1]):
-            j = b[k]
+            i, j = row_pair(row, b, k)
             dx, dy, r = separation(x, i, j)
-            if r < re_n:
-                w = pair_weight(r, re_n)
-                density[i] += w
-                density[j] += w
-                if with_divergence and pressure_particle[i] and pressure_particle[j]:
-                    flux = ((u[j, 0] - u[i, 0]) * dx + (u[j, 1] - u[i, 1]) * dy) * g0 \
-                        * divergence_factor(r, re_n, rate)
-                    divergence[i] += flux
-                    divergence[j] += flux
+            add_pair_density(density, i, j, r, re_n)
+            if with_divergence and r < re_n and pressure_particle[i] \
+                    and pressure_particle[j]:
+                flux = ((u[j, 0] - u[i, 0]) * dx + (u[j, 1] - u[i, 1]) * dy) * g0 \
+                    * divergence_factor(r, re_n, rate)
+                divergence[i] += flux
+                divergence[j] += flux
     return density, divergence
 
 
@@ -123,6 +116,7 @@ def coupling(x, i, j, re, coefficient):
     return coefficient * pair_weight(r, re) if r < re else 0.0
 
 
+
 @jit
 def _csr(start, b, x, unknown, pressure_particle, kappa, re, coefficient):
     n = x.shape[0]
@@ -134,9 +128,8 @@ def _csr(start, b, x, unknown, pressure_particle, kappa, re, coefficient):
     lower = np.zeros(n, np.int32)            # per particle: unknown neighbours j < i,
     upper = np.zeros(n, np.int32)            # and j > i; then its next free slots
     for row in range(start.shape[0] - 1):
-        i = np.uint32(row)        # unsigned: numba skips the negative-index test
         for k in range(start[row], start[row + 1]):
-            j = b[k]
+            i, j = row_pair(row, b, k)
             if not (pressure_particle[i] and pressure_particle[j]):
                 continue
             c = coupling(x, i, j, re, coefficient)
@@ -160,9 +153,8 @@ def _csr(start, b, x, unknown, pressure_particle, kappa, re, coefficient):
         indices[slot] = r
         data[slot] = diag[p] + kappa[p if kappa.shape[0] > 1 else 0]
     for row in range(start.shape[0] - 1):
-        i = np.uint32(row)        # unsigned: numba skips the negative-index test
         for k in range(start[row], start[row + 1]):
-            j = b[k]
+            i, j = row_pair(row, b, k)
             if not (unknown[i] and unknown[j]):
                 continue
             c = coupling(x, i, j, re, coefficient)
@@ -210,9 +202,8 @@ def collisions(start, b, x, velocity, moving, distance, restitution):
     du = np.zeros((n, 2))
     reaction = np.zeros((n, 2))
     for row in range(start.shape[0] - 1):
-        i = np.uint32(row)        # unsigned: numba skips the negative-index test
         for k in range(start[row], start[row + 1]):
-            j = b[k]
+            i, j = row_pair(row, b, k)
             if not (moving[i] or moving[j]):
                 continue
             dx, dy, r = separation(x, i, j)

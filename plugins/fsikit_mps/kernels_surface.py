@@ -13,7 +13,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from fsikit_mps.kernels_weight import pair_weight
+from fsikit_mps.kernels_weight import pair_weight, row_pair
 from fsikit_mps.operators import DIMENSIONS
 
 jit = numba.njit(cache=True, error_model="numpy")
@@ -27,9 +27,8 @@ def concentration_gradient(start, b, x, re, n0):
     out = np.zeros((n, 2))
     g0 = DIMENSIONS / n0
     for row in range(start.shape[0] - 1):
-        i = np.uint32(row)        # unsigned: numba skips the negative-index test
         for k in range(start[row], start[row + 1]):
-            j = b[k]
+            i, j = row_pair(row, b, k)
             dx = x[j, 0] - x[i, 0]
             dy = x[j, 1] - x[i, 1]
             r2 = dx * dx + dy * dy
@@ -87,9 +86,8 @@ def pressure_direction(start, b, x, felt, pressure_particle, re):
     n = x.shape[0]
     out = np.zeros((n, 2))
     for row in range(start.shape[0] - 1):
-        i = np.uint32(row)        # unsigned: numba skips the negative-index test
         for k in range(start[row], start[row + 1]):
-            j = b[k]
+            i, j = row_pair(row, b, k)
             if not (pressure_particle[i] and pressure_particle[j]):
                 continue
             dx = x[j, 0] - x[i, 0]
@@ -110,9 +108,8 @@ def surface_vicinity(start, b, x, surface, re):
     """The twin of :func:`fsikit_mps.shifting.surface_vicinity` at positions ``x``."""
     near = surface.copy()
     for row in range(start.shape[0] - 1):
-        i = np.uint32(row)        # unsigned: numba skips the negative-index test
         for k in range(start[row], start[row + 1]):
-            j = b[k]
+            i, j = row_pair(row, b, k)
             if surface[i] == surface[j]:
                 continue
             dx = x[j, 0] - x[i, 0]

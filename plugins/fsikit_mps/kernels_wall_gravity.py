@@ -16,7 +16,7 @@ import numba
 import numpy as np
 
 from fsikit_mps.kernels_density_rate import divergence_factor
-from fsikit_mps.kernels_weight import pair_weight, separation
+from fsikit_mps.kernels_weight import pair_weight, row_pair, separation
 from fsikit_mps.operators import DIMENSIONS
 
 jit = numba.njit(cache=True, error_model="numpy")
@@ -30,9 +30,8 @@ def gravity_divergence_shift(start, b, x, fluid, boundary, density_only, pressur
     c_lap = 2.0 * DIMENSIONS / (lam * n0_lap)
     c_div = DIMENSIONS / n0
     for row in range(start.shape[0] - 1):
-        i = np.uint32(row)        # unsigned: numba skips the negative-index test
         for k in range(start[row], start[row + 1]):
-            j = b[k]
+            i, j = row_pair(row, b, k)
             special_i = boundary[i] or density_only[i]
             special_j = boundary[j] or density_only[j]
             if not (special_i or special_j):

@@ -24,3 +24,21 @@ def separation(x, i, j):
     dx = x[j, 0] - x[i, 0]
     dy = x[j, 1] - x[i, 1]
     return dx, dy, np.sqrt(dx * dx + dy * dy)
+
+
+@numba.njit(cache=True, inline="always")
+def row_pair(row, b, k):
+    """``(i, j)``: the pair ``k`` of row ``row`` of a pair list stored by rows
+    (:class:`fsikit.particles.neighbours.PairList`: ``i = row``, ``j = b[k]``); ``i``
+    unsigned, so that numba skips the negative-index test."""
+    return np.uint32(row), b[k]
+
+
+@numba.njit(cache=True, inline="always")
+def add_pair_density(density, i, j, r, re):
+    """Adds the pair's weight w(r) [1] to the number density of both particles (eq. 5)
+    when ``r < re`` [m]."""
+    if r < re:
+        w = pair_weight(r, re)
+        density[i] += w
+        density[j] += w
